@@ -1,0 +1,104 @@
+"""Seeded sampling of the geometric primitives (boxes, upright cylinders, spheres).
+
+Sizes are drawn uniformly from the ranges in `params.yaml` (`primitives.*`), which span what
+the Shadow hand can grasp and a little beyond, so some objects are hard. The test set is drawn
+from a separate random stream and rejected if any object duplicates a training object.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from graspwgan.config import ConfigError, bounded
+from graspwgan.scene import SHAPES, PrimitiveObject
+
+
+@dataclass(frozen=True)
+class PrimitivesConfig:
+    seed: int
+    n_train: int = field(metadata=bounded(ge=1))
+    n_test_per_shape: int = field(metadata=bounded(ge=1))
+    box_edge: tuple[float, ...] = field(metadata=bounded(gt=0, length=2))
+    cylinder_diameter: tuple[float, ...] = field(metadata=bounded(gt=0, length=2))
+    cylinder_height: tuple[float, ...] = field(metadata=bounded(gt=0, length=2))
+    sphere_diameter: tuple[float, ...] = field(metadata=bounded(gt=0, length=2))
+    density: float = field(metadata=bounded(gt=0))
+    friction: float = field(metadata=bounded(gt=0))
+
+    def __post_init__(self) -> None:
+        for name in ("box_edge", "cylinder_diameter", "cylinder_height", "sphere_diameter"):
+            lo, hi = getattr(self, name)
+            if lo > hi:
+                raise ConfigError(f"primitives.{name}: lower bound {lo} exceeds upper {hi}")
+
+
+OBJECT_COLUMNS = ["object_id", "shape", "size_x", "size_y", "size_z", "mass", "friction", "split"]
+
+
+def _volume(shape: str, size: np.ndarray) -> float:
+    if shape == "box":
+        return float(np.prod(size))
+    if shape == "cylinder":
+        return float(np.pi * (size[0] / 2) ** 2 * size[2])
+    return float(4.0 / 3.0 * np.pi * (size[0] / 2) ** 3)
+
+
+def _sample_size(rng: np.random.Generator, shape: str, cfg: PrimitivesConfig) -> np.ndarray:
+    if shape == "box":
+        return rng.uniform(*cfg.box_edge, size=3)
+    if shape == "cylinder":
+        d = rng.uniform(*cfg.cylinder_diameter)
+        return np.array([d, d, rng.uniform(*cfg.cylinder_height)])
+    d = rng.uniform(*cfg.sphere_diameter)
+    return np.array([d, d, d])
+
+
+def _draw(rng: np.random.Generator, shapes: list[str], split: str, cfg: PrimitivesConfig,
+          taken: set[tuple]) -> list[dict]:
+    rows = []
+    for shape in shapes:
+        while True:
+            size = np.round(_sample_size(rng, shape, cfg), 4)
+            key = (shape, *size.tolist())
+            if key not in taken:
+                taken.add(key)
+                break
+        rows.append({
+            "object_id": f"{split}-{shape}-{len(rows):05d}",
+            "shape": shape,
+            "size_x": size[0], "size_y": size[1], "size_z": size[2],
+            "mass": cfg.density * _volume(shape, size),
+            "friction": cfg.friction,
+            "split": split,
+        })
+    return rows
+
+
+def sample_primitives(cfg: PrimitivesConfig) -> pd.DataFrame:
+    """The objects table: `n_train` training objects (shapes in turn) and a disjoint test set."""
+    rng_train, rng_test = (np.random.default_rng(s) for s in np.random.SeedSequence(cfg.seed).spawn(2))
+    taken: set[tuple] = set()
+    train_shapes = [SHAPES[i % len(SHAPES)] for i in range(cfg.n_train)]
+    test_shapes = [s for s in SHAPES for _ in range(cfg.n_test_per_shape)]
+    rows = _draw(rng_train, train_shapes, "train", cfg, taken)
+    rows += _draw(rng_test, test_shapes, "test", cfg, taken)
+    df = pd.DataFrame(rows, columns=OBJECT_COLUMNS)
+    return df.astype({"size_x": "float64", "size_y": "float64", "size_z": "float64"})
+
+
+def objects_from_table(df: pd.DataFrame) -> list[PrimitiveObject]:
+    """PrimitiveObject instances from rows of the objects table."""
+    missing = set(OBJECT_COLUMNS) - set(df.columns)
+    if missing:
+        raise ValueError(f"objects table lacks columns {sorted(missing)}")
+    return [
+        PrimitiveObject(
+            object_id=r.object_id, shape=r.shape,
+            size=(float(r.size_x), float(r.size_y), float(r.size_z)),
+            mass=float(r.mass), friction=float(r.friction),
+        )
+        for r in df.itertuples(index=False)
+    ]
