@@ -15,7 +15,7 @@ primitives:            # stage prep_primitives
 camera:                # depth rendering, shared by augment and every stage that sees images
   pos: [0.0, -0.40, 0.45]   # m, world frame
   lookat: [0.0, 0.0, 0.05]  # m
-  fovy_deg: 40.0
+  fovy_deg: 30.0
   width: 32
   height: 32
   near: 0.05           # m along the ray; closer hits read `near`
@@ -25,3 +25,17 @@ augment:               # stage augment@<dataset>
   primitives:
     rotations: 16      # paper: 16, uniform over [-pi, pi)
     rows_per_shard: 20000
+
+label:                 # stage label@<dataset>
+  primitives:
+    top_k: 2           # paper: the 2 best-ranked planner grasps per object
+
+fitting:               # superquadric fit from the depth image ("Baseline with fitting")
+  table_margin: 0.004  # m: back-projected points below this height are the table
+  min_points: 8        # fewer object points than this: no fit
+  size_bounds: [0.005, 0.15]  # m, half-sizes a1..a3
+  eps_bounds: [0.1, 1.9]      # shape exponents eps1, eps2
+  box_eps2_max: 0.5    # cross-section exponent below this: square (box)
+  sphere_eps1_min: 0.6 # vertical exponent above this (round profile) ...
+  sphere_aspect_max: 1.3  # ... and height/width within this ratio: sphere
+  robust_scale: 0.002  # soft-L1 scale of the inside-outside residual

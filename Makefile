@@ -1,0 +1,33 @@
+# One-command set-up on a fresh machine: `make repro` runs the pipeline, `make test` the tests.
+# Both create the virtual environment first. torch is pinned to the CPU build for machines
+# without CUDA (a bare `torch` requirement would pull a multi-GB CUDA build).
+PYTHON ?= python3.11
+VENV ?= .venv
+BIN := $(VENV)/bin
+TORCH ?= torch==2.13.0
+
+.PHONY: install repro test lint bench clean
+
+$(BIN)/graspwgan: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q $(TORCH)
+	$(BIN)/pip install -q -e ".[dev]"
+	touch $@
+
+install: $(BIN)/graspwgan
+
+repro: install
+	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/dvc repro
+
+test: install
+	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/python -m pytest -q
+
+lint: install
+	$(BIN)/ruff check lib stages tests benchmarks
+
+bench: install
+	for f in benchmarks/bench_*.py; do $(BIN)/python $$f || exit 1; done
+
+clean:
+	rm -rf $(VENV) .pytest_cache .ruff_cache

@@ -1,0 +1,18 @@
+"""Shared fixtures: the repository's own params, loaded through the real config loader."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from graspwgan.config import load_section
+from graspwgan.depth import CameraConfig
+
+REPO = Path(__file__).resolve().parents[1]
+PARAMS = REPO / "params.yaml"
+
+
+@pytest.fixture(scope="session")
+def camera() -> CameraConfig:
+    return load_section(PARAMS, "camera", CameraConfig)

@@ -1,0 +1,97 @@
+"""Rotation augmentation and the Parquet shard contract."""
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from graspwgan.augment import AugmentConfig, augment_objects, rotation_angles
+from graspwgan.depth import render_depth
+from graspwgan.grasp import make_grasp, rotate_grasps_about_z
+from graspwgan.labels import labels_table
+from graspwgan.rotations import quat_about_z, quat_conj, quat_mul, quat_to_mat
+from graspwgan.scene import PrimitiveObject
+from graspwgan.shards import SHARD_SCHEMA, read_shard_arrays, validate_shards, write_shards
+
+BOX = PrimitiveObject("box-0", "box", (0.08, 0.05, 0.07), 0.1, 1.0)
+BALL = PrimitiveObject("ball-0", "sphere", (0.06, 0.06, 0.06), 0.1, 1.0)
+
+
+def _grasps(rng, n):
+    return np.stack([
+        make_grasp(rng.normal(scale=0.1, size=3), rng.normal(size=4), int(rng.integers(4)))
+        for _ in range(n)
+    ])
+
+
+def _relative_pose(pos, quat, obj_pos, obj_quat):
+    inv = quat_conj(obj_quat)
+    rel_pos = quat_to_mat(inv) @ (pos - obj_pos)
+    rel_q = quat_mul(inv, quat)
+    return rel_pos, rel_q * np.sign(rel_q[0])
+
+
+def test_rotated_grasp_relative_to_rotated_object_is_unchanged():
+    rng = np.random.default_rng(0)
+    grasps = _grasps(rng, 20)
+    obj_pos = np.array([0.0, 0.0, BOX.rest_height])
+    for theta in rotation_angles(16):
+        rotated = rotate_grasps_about_z(grasps, theta)
+        for g, r in zip(grasps, rotated, strict=True):
+            p0, q0 = _relative_pose(g[:3], g[3:7], obj_pos, np.array([1.0, 0, 0, 0]))
+            p1, q1 = _relative_pose(r[:3], r[3:7], obj_pos, quat_about_z(theta))
+            np.testing.assert_allclose(p1, p0, atol=1e-9)
+            np.testing.assert_allclose(q1, q0, atol=1e-9)
+        np.testing.assert_allclose(np.linalg.norm(rotated[:, 3:7], axis=1), 1.0, atol=1e-12)
+        assert np.all(rotated[:, 3] >= 0)
+        np.testing.assert_array_equal(rotated[:, 7:], grasps[:, 7:])
+
+
+def test_angles_are_uniform_over_half_open_circle():
+    a = rotation_angles(16)
+    assert a[0] == -np.pi and a[-1] < np.pi
+    np.testing.assert_allclose(np.diff(a), 2 * np.pi / 16)
+
+
+def _labels(rng):
+    objs = [BOX, BALL]
+    grasps = [_grasps(rng, 2), _grasps(rng, 3)]
+    return objs, labels_table([o.object_id for o in objs], grasps,
+                              [np.arange(len(g))[::-1] for g in grasps], "test")
+
+
+def test_augment_rows_depth_and_shards(tmp_path, camera):
+    rng = np.random.default_rng(1)
+    objs, labels = _labels(rng)
+    cfg = AugmentConfig(rotations=4, rows_per_shard=7)
+    rows = augment_objects(objs, labels, camera, cfg, "toy", progress=False)
+    assert len(rows) == (2 + 3) * 4
+    # depth is re-rendered for the rotated object
+    yaw = rotation_angles(4)[1]
+    box_rows = [i for i, (o, r) in enumerate(zip(rows.object_id, rows.rotation, strict=True))
+                if o == "box-0" and r == 1]
+    np.testing.assert_allclose(rows.depth[box_rows[0]],
+                               render_depth(BOX, camera, yaw).ravel(), atol=1e-6)
+    paths = write_shards(rows, tmp_path / "shards", cfg.rows_per_shard)
+    assert [p.name for p in paths] == ["train-00000.parquet", "train-00001.parquet",
+                                       "train-00002.parquet"]
+    assert [pq.read_metadata(p).num_rows for p in paths] == [7, 7, 6]
+    assert pq.read_schema(paths[0]).equals(SHARD_SCHEMA, check_metadata=False)
+    assert validate_shards(tmp_path / "shards") == 20
+    back = read_shard_arrays(paths[0])
+    np.testing.assert_allclose(back["grasp"], rows.grasp[:7])
+    assert back["depth"].shape == (7, 1024)
+
+
+def test_non_finite_grasp_is_refused(tmp_path, camera):
+    rng = np.random.default_rng(2)
+    objs, labels = _labels(rng)
+    rows = augment_objects(objs, labels, camera, AugmentConfig(2, 100), "toy", progress=False)
+    rows.grasp[3, 0] = np.nan
+    with pytest.raises(ValueError, match="non-finite"):
+        write_shards(rows, tmp_path / "shards", 100)
+    assert not (tmp_path / "shards").exists()  # nothing half-written
+
+
+def test_missing_shards_are_named(tmp_path):
+    with pytest.raises(FileNotFoundError, match="no shards"):
+        validate_shards(tmp_path)

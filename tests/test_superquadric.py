@@ -1,0 +1,51 @@
+"""Superquadric fits on rendered primitives recover shape class and dimensions."""
+
+import numpy as np
+import pytest
+
+from graspwgan.config import load_section
+from graspwgan.depth import render_depth
+from graspwgan.scene import PrimitiveObject
+from graspwgan.superquadric import FitConfig, fit_superquadric, point_cloud
+from tests.conftest import PARAMS
+
+# Stated tolerance: each full dimension within 12% or 6 mm (one pixel at this range is ~1 cm
+# wide on the far edge), from the single oblique 32x32 view of params.yaml's camera.
+REL_TOL, ABS_TOL = 0.12, 0.006
+CASES = [
+    ("box", (0.08, 0.05, 0.07), 0.3),
+    ("box", (0.10, 0.04, 0.12), 1.0),
+    ("box", (0.06, 0.06, 0.04), -0.4),
+    ("cylinder", (0.06, 0.06, 0.12), 0.0),
+    ("cylinder", (0.09, 0.09, 0.06), 0.0),
+    ("sphere", (0.07, 0.07, 0.07), 0.0),
+    ("sphere", (0.10, 0.10, 0.10), 0.0),
+]
+
+
+@pytest.fixture(scope="module")
+def fit_cfg() -> FitConfig:
+    return load_section(PARAMS, "fitting", FitConfig)
+
+
+@pytest.mark.parametrize("shape, size, yaw", CASES)
+def test_fit_recovers_shape_and_size(shape, size, yaw, camera, fit_cfg):
+    obj = PrimitiveObject("t", shape, size, 0.1, 1.0)
+    sq = fit_superquadric(render_depth(obj, camera, yaw), camera, fit_cfg)
+    est = sq.to_primitive("t", fit_cfg, 0.1, 1.0)
+    assert est.shape == shape
+    got = np.array(est.size)
+    if shape == "box":  # the fit's axes may be swapped relative to the true ones
+        swapped = got[[1, 0, 2]]
+        if np.abs(swapped - size).sum() < np.abs(got - size).sum():
+            got = swapped
+    tol = np.maximum(REL_TOL * np.array(size), ABS_TOL)
+    assert np.all(np.abs(got - size) <= tol), (got, size)
+    assert np.hypot(*sq.center_xy) < 0.01
+
+
+def test_too_few_points_is_a_clear_error(camera, fit_cfg):
+    far_only = np.full((camera.height, camera.width), camera.far, dtype=np.float32)
+    assert len(point_cloud(far_only, camera, fit_cfg.table_margin)) == 0
+    with pytest.raises(ValueError, match="object points"):
+        fit_superquadric(far_only, camera, fit_cfg)
