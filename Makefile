@@ -6,7 +6,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 TORCH ?= torch==2.13.0
 
-.PHONY: install repro test lint bench clean
+.PHONY: install repro test lint bench clean paper
 
 $(BIN)/graspwgan: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -31,3 +31,6 @@ bench: install
 
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache
+
+paper: install
+	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/dvc exp run -n paper $$($(BIN)/graspwgan exp-args params-paper.yaml)

@@ -45,3 +45,33 @@ stages:
         - augment.${item}
       outs:
         - data/shards/${item}
+
+  train:
+    foreach: [primitives]
+    do:
+      cmd: python -m stages.train --dataset ${item}
+      deps:
+        - stages/train.py
+        - lib/graspwgan/wgan.py
+        - lib/graspwgan/networks.py
+        - lib/graspwgan/shard_data.py
+        - lib/graspwgan/shards.py
+        - data/shards/${item}
+      params:
+        - train
+        - model
+        - camera.near
+        - camera.far
+      outs:
+        - models/${item}/generator.pt
+        - models/${item}/critic.pt
+        - models/${item}/checkpoint.pt:
+            persist: true
+            cache: false
+      metrics:
+        - reports/train/${item}/metrics.json:
+            cache: false
+      plots:
+        - reports/train/${item}/plots/metrics:
+            x: step
+            cache: false

@@ -39,3 +39,76 @@ fitting:               # superquadric fit from the depth image ("Baseline with f
   sphere_eps1_min: 0.6 # vertical exponent above this (round profile) ...
   sphere_aspect_max: 1.3  # ... and height/width within this ratio: sphere
   robust_scale: 0.002  # soft-L1 scale of the inside-outside residual
+
+hand:                  # contact/solver settings of the hand scene (graspwgan.hand)
+  cone: elliptic       # elliptic + impratio 10: 195/240 lifts vs 70/240 for MuJoCo's pyramidal/1
+  impratio: 10.0
+  friction: 1.0        # sliding friction of every hand geom
+  timestep: 0.002      # s; 0.001 gave no better grasps
+  gravcomp: true       # gravity compensation on every hand body (weak finger servos sag otherwise)
+  weld_solref: [0.02, 1.0]  # time constant (s), damping ratio of the mocap weld on the hand base
+
+simulation:            # grasp trial protocol (graspwgan.trial) and evaluation engine
+  settle_time: 0.02    # s in pre-grasp posture before closing
+  close_time: 0.45     # s with the grasp posture commanded, before lifting
+  lift_height: 0.10    # m the hand rises
+  lift_time: 0.4     # s
+  hold_time: 0.4      # s held at the top
+  chunk_steps: 10      # physics steps between Python checks (mocap update, early stop)
+  start_penetration: 0.003  # m; deeper hand contact after the first forward pass = start_collision
+  success_lift: 0.05   # m the object must have risen (and touch the hand) at the end
+  rest_speed: 0.02     # early stop: object slower than this (m/s, rad/s) and out of the hand
+  clearance: 0.01      # early stop: whole hand this far above the object's top
+  workspace_radius: 0.5  # m from the object centre; farther palm poses are invalid_grasp
+  quat_tol: 0.001      # |  |q| - 1 | allowed
+  early_stop: true
+  workers: 2           # processes for batch evaluation
+  chunk_size: 8        # trials per task sent to a worker
+  max_retries: 2       # a task whose worker died is retried this many times
+
+model:                 # generator and critic (graspwgan.networks), after the paper's Fig. 2
+  latent_dim: 2        # z ~ U[-1,1]^latent_dim; 2 for the paper's Fig. 3 latent grid
+  conv_channels: [16, 32, 64]  # stride-2 3x3 convs on the 32x32 depth image: 16, 8, 4 px
+  depth_features: 64   # linear layer after the convs
+  generator_hidden: [128, 128]  # MLP on [z, depth features], batch norm + leaky ReLU
+  critic_hidden: [128, 128]     # MLP on [grasp, depth features], leaky ReLU, no batch norm
+  leaky_slope: 0.2
+  position_center: [0.0, 0.0, 0.12]      # m; network position = (p - center) / half_extent
+  position_half_extent: [0.25, 0.25, 0.25]  # m; generator position = tanh(.) in these units
+
+train:                 # stage train@<dataset> (graspwgan.wgan): conditional WGAN-GP
+  epochs: 40           # ~2 s/epoch on 2 CPU cores for ~10k rows; paper: 500
+  batch_size: 128      # paper-scale runs: same
+  lr: 1.0e-4           # Adam, generator and critic
+  beta1: 0.5
+  beta2: 0.9
+  n_critic: 5          # critic steps per generator step; each critic step reads one batch
+  gp_lambda: 10.0      # gradient-penalty weight (eq. 2)
+  seed: 0
+  device: auto         # auto | cpu | cuda (auto = cuda when available)
+  checkpoint_every: 1  # epochs between checkpoints (models/<dataset>/checkpoint.pt)
+  max_rows_in_memory: 500000  # more rows: stream shard by shard (a row is ~4.1 KiB, so ~2 GiB)
+
+planner:               # hand-engineered planner (graspwgan.planner); palm-frame offsets in m
+  top_k: 2             # paper: 2
+  pinch_pad: 0.012               # tip aperture at contact = object width + this (pad thickness)
+  profile_timestep: 0.002        # s; free-space closing run that measures the grip geometry
+  profile_time: 0.6              # s of that run
+  precision_depth: 0.02          # pinch point below the object's top ...
+  precision_depth_fraction: 0.5  # ... but at most this fraction of its height
+  palm_gap: 0.012                # min palm-to-top gap for precision grasps
+  round_pinch_above: 0.3         # spheres: drop pinches landing above the equator by > this x radius
+  min_palm_height: 0.07          # palm above table: keeps closing tips out of the table
+  power_top_center: [0.01, 0.06] # palm x, z of the object centre in a top power grasp
+  power_top_gap: 0.02            # palm origin to object top (palm surface is at y = -0.011)
+  power_side_center: [-0.02, 0.06]  # palm x (up), z of the object axis in a side power grasp
+  power_side_gap: 0.035          # palm origin to object surface (clears the opposed thumb)
+  side_min_height: 0.07          # shorter objects: no side grasps (forearm hits the table)
+  side_height_fraction: 0.5      # side grasp height as a fraction of object height
+  width_min: [0.0, 0.015, 0.03, 0.04]   # m, grip width per type (type order as grasp.GRASP_TYPES)
+  width_max: [0.06, 0.08, 0.09, 0.12]
+  width_pref: [0.03, 0.05, 0.07, 0.08]
+  width_scale: 0.05
+  type_prior: [0.1, 0.3, 0.2, -0.3]  # precision pinches lift most reliably here; power last
+  top_prior: 0.1
+  side_prior: 0.0

@@ -5,10 +5,86 @@ Pipeline stages are not here: each is `python -m stages.<name>`, run by DVC.
 
 from __future__ import annotations
 
+from pathlib import Path
+from typing import Annotated
+
 import typer
 
 app = typer.Typer(help="graspwgan utilities. Pipeline stages run through `dvc repro`.",
                   no_args_is_help=True, add_completion=False)
+
+
+@app.command("exp-args")
+def exp_args_command(profile: str, base: str = "params.yaml") -> None:
+    """Print `-S key=value` arguments of a params profile, for `dvc exp run`."""
+    import shlex
+
+    from graspwgan.paramsets import exp_args
+
+    typer.echo(" ".join(shlex.quote(a) for a in exp_args(profile, base)))
+
+
+@app.command()
+def simulate(
+    shape: Annotated[str, typer.Option(help="box, cylinder or sphere")] = "box",
+    size: Annotated[tuple[float, float, float], typer.Option(
+        help="full extent x y z in metres (cylinder/sphere: diameter diameter height)")] = (
+        0.06, 0.06, 0.08),
+    grasp: Annotated[str | None, typer.Option(
+        help='"px,py,pz,qw,qx,qy,qz,t0,t1,t2,t3" in the world frame')] = None,
+    planner_rank: Annotated[int | None, typer.Option(
+        help="use the planner's grasp of this rank instead of --grasp")] = None,
+    yaw: Annotated[float, typer.Option(help="object rotation about z, radians")] = 0.0,
+    params: Annotated[Path, typer.Option(help="params file")] = Path("params.yaml"),
+    render: Annotated[Path | None, typer.Option(help="save key-moment pictures to PNG")] = None,
+) -> None:
+    """Run one grasp trial on one primitive and print its outcome as JSON."""
+    import json
+
+    import numpy as np
+
+    from graspwgan.config import load_section
+    from graspwgan.hand import HandConfig
+    from graspwgan.planner import PlannerConfig, plan_grasps
+    from graspwgan.primitives import PrimitivesConfig
+    from graspwgan.scene import PrimitiveObject
+    from graspwgan.trial import SimulationConfig, run_trial
+
+    prim = load_section(params, "primitives", PrimitivesConfig)
+    sx, sy, sz = size
+    volume = {"box": sx * sy * sz, "cylinder": np.pi * sx * sx / 4 * sz,
+              "sphere": np.pi * sx ** 3 / 6}.get(shape)
+    if volume is None:
+        raise typer.BadParameter(f"unknown shape {shape!r}", param_hint="--shape")
+    obj = PrimitiveObject("cli", shape, (sx, sy, sz), prim.density * volume, prim.friction)
+    if (grasp is None) == (planner_rank is None):
+        raise typer.BadParameter("give exactly one of --grasp and --planner-rank")
+    if grasp is not None:
+        try:
+            g = np.array([float(v) for v in grasp.split(",")])
+        except ValueError as exc:
+            raise typer.BadParameter(f"not a list of numbers: {exc}",
+                                     param_hint="--grasp") from exc
+    else:
+        grasps = plan_grasps(obj, load_section(params, "planner", PlannerConfig))
+        if planner_rank >= len(grasps):
+            raise typer.BadParameter(f"the planner has only {len(grasps)} grasps for this object",
+                                     param_hint="--planner-rank")
+        g = grasps[planner_rank]
+    hand_cfg = load_section(params, "hand", HandConfig)
+    sim_cfg = load_section(params, "simulation", SimulationConfig)
+    if yaw:
+        from graspwgan.grasp import rotate_grasps_about_z
+
+        g = rotate_grasps_about_z(g, yaw)[0]
+    out = run_trial(obj, g, hand_cfg, sim_cfg, yaw)
+    result = {"object": {"shape": shape, "size": list(size), "mass": obj.mass},
+              "grasp": np.round(g, 6).tolist(), **out.as_dict()}
+    if render is not None:
+        from graspwgan.render import render_trial
+
+        result["pictures"] = [str(p) for p in render_trial(obj, g, hand_cfg, sim_cfg, render, yaw)]
+    typer.echo(json.dumps(result, indent=2))
 
 
 @app.command()
@@ -17,6 +93,30 @@ def version() -> None:
     from graspwgan import __version__
 
     typer.echo(__version__)
+
+
+@app.command()
+def sample(
+    model: Annotated[Path, typer.Option(help="Model dir (with generator.pt) or the .pt file.")],
+    depth: Annotated[Path, typer.Option(help=".npy depth image(s), metres: (32,32), (B,32,32).")],
+    n: Annotated[int, typer.Option("-n", "--n", help="Grasps per image.")] = 5,
+    format: Annotated[str, typer.Option(help="json or csv.")] = "json",
+    seed: Annotated[int, typer.Option(help="Seed of the latents z ~ U[-1,1]^latent_dim.")] = 0,
+) -> None:
+    """Print grasps sampled from a trained generator for the given depth image(s)."""
+    import numpy as np
+
+    from graspwgan.sampling import format_grasps, load_generator, sample_grasps
+
+    if format not in ("json", "csv"):
+        raise typer.BadParameter(f"--format must be json or csv, got {format!r}")
+    if not depth.is_file():
+        raise typer.BadParameter(f"depth file {depth} does not exist")
+    images = np.load(depth)
+    if images.ndim in (1, 2) and images.size == 1024:
+        images = images.reshape(1, 1024)
+    generator, _ = load_generator(model)
+    typer.echo(format_grasps(sample_grasps(generator, images, n, seed=seed), format), nl=False)
 
 
 if __name__ == "__main__":

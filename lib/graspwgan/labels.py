@@ -16,6 +16,7 @@ from graspwgan.grasp import grasp_type_index
 from graspwgan.progress import track
 from graspwgan.scene import PrimitiveObject
 
+
 @dataclass(frozen=True)
 class LabelConfig:
     """`label.<dataset>`: how many grasps to keep per object (paper: 2 for primitives)."""
@@ -47,10 +48,10 @@ def planner_labels(objects: list[PrimitiveObject], planner_cfg, progress: bool =
 
     ids, grasps, scores = [], [], []
     for obj in track(objects, "planner", total=len(objects), enabled=progress):
-        g, s = candidate_grasps(obj, planner_cfg)
+        candidates = candidate_grasps(obj, planner_cfg)
         ids.append(obj.object_id)
-        grasps.append(g)
-        scores.append(s)
+        grasps.append(np.stack([c.grasp for c in candidates]))
+        scores.append(np.array([c.score for c in candidates]))
     return labels_table(ids, grasps, scores, source="planner")
 
 

@@ -79,7 +79,8 @@ def _draw(rng: np.random.Generator, shapes: list[str], split: str, cfg: Primitiv
 
 def sample_primitives(cfg: PrimitivesConfig) -> pd.DataFrame:
     """The objects table: `n_train` training objects (shapes in turn) and a disjoint test set."""
-    rng_train, rng_test = (np.random.default_rng(s) for s in np.random.SeedSequence(cfg.seed).spawn(2))
+    seeds = np.random.SeedSequence(cfg.seed).spawn(2)
+    rng_train, rng_test = (np.random.default_rng(s) for s in seeds)
     taken: set[tuple] = set()
     train_shapes = [SHAPES[i % len(SHAPES)] for i in range(cfg.n_train)]
     test_shapes = [s for s in SHAPES for _ in range(cfg.n_test_per_shape)]

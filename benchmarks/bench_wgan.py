@@ -1,0 +1,105 @@
+"""Benchmark of the WGAN: training throughput, data-wait share, generation latency/throughput.
+
+    python benchmarks/bench_wgan.py [--rows 4096] [--threads 2] [--params params.yaml]
+
+Synthetic shards shaped like the real ones (random depth images, valid random grasps) are
+written to a temporary directory; model and train settings come from params.yaml (device
+forced to CPU). Goals: data wait < 10% of training time; >= 10,000 grasps/s generated on CPU.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from graspwgan.config import load_section
+from graspwgan.depth import CameraConfig
+from graspwgan.grasp import make_grasp
+from graspwgan.networks import DepthRange, ModelConfig
+from graspwgan.sampling import sample_grasps
+from graspwgan.shard_data import ShardDataset
+from graspwgan.shards import ShardRows, write_shards
+from graspwgan.wgan import TrainConfig, build_state, run_epoch
+
+PAPER_ROWS = 211_000
+
+
+def synthetic_shards(out: Path, rows: int, rows_per_shard: int, near: float, far: float) -> None:
+    """Random rows in the shard schema; contents are irrelevant to speed."""
+    rng = np.random.default_rng(0)
+    grasps = np.array([make_grasp(rng.uniform(-0.2, 0.2, 3), rng.normal(size=4),
+                                  int(rng.integers(4))) for _ in range(rows)])
+    write_shards(ShardRows(
+        object_id=[f"o{i % 150}" for i in range(rows)], dataset=["bench"] * rows,
+        rotation=np.zeros(rows, np.int16), angle=np.zeros(rows, np.float32),
+        depth=rng.uniform(near, far, (rows, 1024)).astype(np.float32),
+        grasp=np.array(grasps, np.float32), grasp_type=np.argmax(grasps[:, 7:], 1).astype(np.int8),
+        source=["bench"] * rows), out, rows_per_shard)
+
+
+def bench_training(shards: Path, model: ModelConfig, cfg: TrainConfig, depth: DepthRange,
+                   streaming: bool) -> dict[str, float]:
+    """Second epoch's figures (the first one pays for warm-up)."""
+    limit = 1 if streaming else cfg.max_rows_in_memory
+    data = ShardDataset(shards, cfg.batch_size, cfg.seed, limit)
+    state = build_state(model, cfg, depth, torch.device("cpu"))
+    run_epoch(state, data, cfg, torch.device("cpu"))
+    return run_epoch(state, data, cfg, torch.device("cpu"))
+
+
+def bench_sampling(model: ModelConfig, depth: DepthRange) -> tuple[float, float]:
+    """(median latency in ms of 5 grasps for one image, grasps/s for 1,024 images x 10)."""
+    from graspwgan.networks import Generator
+
+    generator = Generator(model, depth).eval()
+    one = np.full((1, 32, 32), depth.far, np.float32)
+    sample_grasps(generator, one, 5)
+    times = []
+    for i in range(50):
+        t0 = time.perf_counter()
+        sample_grasps(generator, one, 5, seed=i)
+        times.append(time.perf_counter() - t0)
+    batch = np.random.default_rng(1).uniform(depth.near, depth.far, (1024, 32, 32))
+    sample_grasps(generator, batch, 10)
+    t0 = time.perf_counter()
+    for i in range(3):
+        sample_grasps(generator, batch, 10, seed=i)
+    rate = 3 * 1024 * 10 / (time.perf_counter() - t0)
+    return 1e3 * statistics.median(times), rate
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rows", type=int, default=4096)
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    model = load_section(args.params, "model", ModelConfig)
+    cfg = dataclasses.replace(load_section(args.params, "train", TrainConfig), device="cpu")
+    cam = load_section(args.params, "camera", CameraConfig)
+    depth = DepthRange(cam.near, cam.far)
+    with tempfile.TemporaryDirectory() as tmp:
+        synthetic_shards(Path(tmp) / "bench", args.rows, args.rows // 4, cam.near, cam.far)
+        for streaming in (False, True):
+            m = bench_training(Path(tmp) / "bench", model, cfg, depth, streaming)
+            mode = "streaming shards" if streaming else "in memory"
+            print(f"training ({mode}, batch {cfg.batch_size}, n_critic {cfg.n_critic}, "
+                  f"{args.threads} threads): {m['samples_per_s']:.0f} samples/s, data wait "
+                  f"{100 * m['data_wait_fraction']:.1f}% (goal < 10%); paper-scale epoch "
+                  f"({PAPER_ROWS} rows) ≈ {PAPER_ROWS / m['samples_per_s']:.0f} s, "
+                  f"500 epochs ≈ {500 * PAPER_ROWS / m['samples_per_s'] / 3600:.1f} h")
+    latency, rate = bench_sampling(model, depth)
+    print(f"generation: 5 grasps for one image {latency:.2f} ms (median of 50); "
+          f"1,024 images x 10 grasps: {rate:,.0f} grasps/s (goal >= 10,000)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,135 @@
+"""The latent-space study (paper Fig. 3): a grid over two latent dimensions mapped to grasps.
+
+For each chosen test object, z varies over a G×G grid in dimensions (a, b) with the other
+dimensions fixed; each grid grasp is simulated. The paper describes the map as locally linear
+and partitioned into grasp types at z_i = 0; here that is measured:
+
+- local linearity: for grid neighbours, the change of grasp per unit change of z — position
+  (m) and approach direction (degrees) — inside a sign region vs across a sign change;
+- type separation: purity of grasp types in each sign quadrant (share of its majority type),
+  and the share of neighbour type changes that sit on a sign change of z_a or z_b.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from graspwgan.atomic import atomic_file
+from graspwgan.config import ConfigError, bounded
+from graspwgan.grasp import GRASP_TYPES, grasp_type_index
+from graspwgan.table1 import approach_directions
+
+
+@dataclass(frozen=True)
+class LatentConfig:
+    """`latent`: which objects, which dimensions, grid resolution."""
+
+    objects_per_shape: int = field(metadata=bounded(ge=1))
+    grid: int = field(metadata=bounded(ge=2))
+    dims: tuple[int, ...] = field(metadata=bounded(ge=0, length=2))
+    fixed_value: float = field(metadata=bounded(ge=-1, le=1))
+    render_examples: int = field(metadata=bounded(ge=0))
+
+    def __post_init__(self) -> None:
+        if self.dims[0] == self.dims[1]:
+            raise ConfigError("latent.dims: the two grid dimensions must differ")
+        if self.grid % 2:
+            raise ConfigError("latent.grid: use an even size so no grid line sits on z = 0")
+
+
+def latent_grid(cfg: LatentConfig, latent_dim: int) -> tuple[np.ndarray, np.ndarray]:
+    """Grid latents (G*G, latent_dim), row-major with z_a down rows; and the axis values."""
+    if max(cfg.dims) >= latent_dim:
+        raise ConfigError(f"latent.dims {cfg.dims} exceed the model's latent_dim {latent_dim}")
+    axis = np.linspace(-1.0, 1.0, cfg.grid)
+    za, zb = np.meshgrid(axis, axis, indexing="ij")
+    z = np.full((cfg.grid * cfg.grid, latent_dim), cfg.fixed_value)
+    z[:, cfg.dims[0]] = za.ravel()
+    z[:, cfg.dims[1]] = zb.ravel()
+    return z, axis
+
+
+def _neighbour_pairs(g: int) -> list[tuple[int, int, bool]]:
+    """(i, j, crosses_sign) for horizontally and vertically adjacent grid cells."""
+    axis = np.linspace(-1.0, 1.0, g)
+    pairs = []
+    for r in range(g):
+        for c in range(g):
+            if c + 1 < g:
+                pairs.append((r * g + c, r * g + c + 1, bool(axis[c] * axis[c + 1] < 0)))
+            if r + 1 < g:
+                pairs.append((r * g + c, (r + 1) * g + c, bool(axis[r] * axis[r + 1] < 0)))
+    return pairs
+
+
+def latent_metrics(grasps: np.ndarray, grid: int) -> dict[str, float]:
+    """Local linearity and type separation of one object's grid of grasps (G*G, 11)."""
+    step = 2.0 / (grid - 1)
+    app = approach_directions(grasps)
+    types = grasp_type_index(grasps)
+    within_p, across_p, within_a, across_a = [], [], [], []
+    changes, changes_on_sign = 0, 0
+    for i, j, crosses in _neighbour_pairs(grid):
+        dp = np.linalg.norm(grasps[i, :3] - grasps[j, :3]) / step
+        da = np.degrees(np.arccos(np.clip(app[i] @ app[j], -1, 1))) / step
+        (across_p if crosses else within_p).append(dp)
+        (across_a if crosses else within_a).append(da)
+        if types[i] != types[j]:
+            changes += 1
+            changes_on_sign += crosses
+    half = grid // 2
+    quadrants = types.reshape(grid, grid)
+    purity = [np.bincount(q.ravel(), minlength=len(GRASP_TYPES)).max() / q.size
+              for q in (quadrants[:half, :half], quadrants[:half, half:],
+                        quadrants[half:, :half], quadrants[half:, half:])]
+    return {
+        "pos_per_z_within_m": float(np.mean(within_p)),
+        "pos_per_z_across_m": float(np.mean(across_p)),
+        "approach_per_z_within_deg": float(np.mean(within_a)),
+        "approach_per_z_across_deg": float(np.mean(across_a)),
+        "quadrant_type_purity": float(np.mean(purity)),
+        "type_changes": float(changes),
+        "type_changes_on_sign_share": float(changes_on_sign / changes) if changes else 1.0,
+    }
+
+
+def plot_latent_map(grasps: np.ndarray, success: np.ndarray, axis: np.ndarray, title: str,
+                    dims: tuple[int, int], path) -> None:
+    """Four panels over the grid: grasp type, approach azimuth, approach elevation, success."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+
+    g = len(axis)
+    app = approach_directions(grasps)
+    panels = [
+        ("grasp type", grasp_type_index(grasps), ListedColormap(
+            ["#1b9e77", "#d95f02", "#7570b3", "#e7298a"]), (0, len(GRASP_TYPES) - 1)),
+        ("approach azimuth (deg)", np.degrees(np.arctan2(app[:, 1], app[:, 0])), "twilight",
+         (-180, 180)),
+        ("approach elevation (deg)", np.degrees(np.arcsin(np.clip(-app[:, 2], -1, 1))),
+         "viridis", (-90, 90)),
+        ("lift success", success.astype(float), ListedColormap(["#bbbbbb", "#2ca02c"]), (0, 1)),
+    ]
+    fig, axes = plt.subplots(1, 4, figsize=(16, 4.2))
+    extent = (axis[0], axis[-1], axis[-1], axis[0])
+    for ax, (name, values, cmap, (lo, hi)) in zip(axes, panels, strict=True):
+        im = ax.imshow(values.reshape(g, g), cmap=cmap, vmin=lo, vmax=hi, extent=extent)
+        ax.axhline(0, color="k", lw=0.8)
+        ax.axvline(0, color="k", lw=0.8)
+        ax.set_title(name)
+        ax.set_xlabel(f"z[{dims[1]}]")
+        ax.set_ylabel(f"z[{dims[0]}]")
+        bar = fig.colorbar(im, ax=ax, fraction=0.046)
+        if name == "grasp type":
+            bar.set_ticks(range(len(GRASP_TYPES)))
+            bar.set_ticklabels(["2-finger", "3-finger", "all-finger", "power"])
+    fig.suptitle(title)
+    fig.tight_layout()
+    with atomic_file(path) as tmp:
+        fig.savefig(tmp, dpi=90, format="png")
+    plt.close(fig)

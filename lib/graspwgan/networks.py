@@ -1,0 +1,185 @@
+"""Generator and critic of the conditional WGAN (after Patzelt et al., ESANN 2019, Fig. 2).
+
+Both networks take the raw depth image in metres and normalise it themselves
+(`normalise_depth`), so a saved generator needs only its file to be used. Both work in the
+*network space* of grasps (`to_network_space`): the position is expressed relative to a
+workspace centre in units of its half-extent, so that one centimetre of position error weighs
+comparably to a few degrees of rotation under the critic's 1-Lipschitz constraint (in metres a
+1-Lipschitz critic could barely tell grasps 1 cm apart). Quaternion and type are unchanged.
+
+Generator: (z ~ U[-1,1]^latent_dim, depth) → [p (tanh, network space), unit q with qw >= 0,
+softmax over the four types]; leaky ReLU; batch norm. Critic: (grasp, depth) → score; leaky
+ReLU; no batch norm (it would couple the samples of a batch and break the per-sample gradient
+penalty).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import torch
+from torch import nn
+
+from graspwgan.config import ConfigError, bounded, from_dict
+from graspwgan.grasp import GRASP_DIM, GRASP_TYPES
+
+DEPTH_SIDE = 32
+DEPTH_PIXELS = DEPTH_SIDE * DEPTH_SIDE
+MODEL_FORMAT = "graspwgan.{kind}/1"  # .format(kind="generator" | "critic")
+
+
+@dataclass(frozen=True)
+class ModelConfig:
+    """Section `model` of params.yaml."""
+
+    latent_dim: int = field(metadata=bounded(ge=1))
+    conv_channels: tuple[int, ...] = field(metadata=bounded(ge=1))
+    depth_features: int = field(metadata=bounded(ge=1))
+    generator_hidden: tuple[int, ...] = field(metadata=bounded(ge=1))
+    critic_hidden: tuple[int, ...] = field(metadata=bounded(ge=1))
+    leaky_slope: float = field(metadata=bounded(ge=0, lt=1))
+    position_center: tuple[float, ...] = field(metadata=bounded(length=3))
+    position_half_extent: tuple[float, ...] = field(metadata=bounded(gt=0, length=3))
+
+    def __post_init__(self) -> None:
+        if len(self.conv_channels) > 5:
+            raise ConfigError("model.conv_channels: at most 5 stride-2 layers fit a 32x32 image")
+        if not self.generator_hidden or not self.critic_hidden:
+            raise ConfigError("model.generator_hidden and model.critic_hidden need >= 1 layer")
+
+
+@dataclass(frozen=True)
+class DepthRange:
+    """The camera's near/far range (metres) that maps depth to [-1, 1]."""
+
+    near: float
+    far: float
+
+    def __post_init__(self) -> None:
+        if not self.near < self.far:
+            raise ConfigError(f"depth range: near ({self.near}) must be below far ({self.far})")
+
+
+def normalise_depth(depth: torch.Tensor, rng: DepthRange) -> torch.Tensor:
+    """Map depth in metres to [-1, 1]: near → -1, far (and misses) → +1, clipped outside.
+
+    The one place the network's view of a depth image is defined; training and sampling both
+    pass raw metres and the networks call this.
+    """
+    scaled = 2.0 * (depth - rng.near) / (rng.far - rng.near) - 1.0
+    return scaled.clamp(-1.0, 1.0)
+
+
+def to_network_space(grasps: torch.Tensor, cfg: ModelConfig) -> torch.Tensor:
+    """Grasps in metres → the space the networks see (position centred and scaled)."""
+    centre, half = _position_affine(grasps, cfg)
+    return torch.cat([(grasps[:, :3] - centre) / half, grasps[:, 3:]], dim=1)
+
+
+def from_network_space(grasps: torch.Tensor, cfg: ModelConfig) -> torch.Tensor:
+    """Inverse of `to_network_space`: positions back to metres."""
+    centre, half = _position_affine(grasps, cfg)
+    return torch.cat([grasps[:, :3] * half + centre, grasps[:, 3:]], dim=1)
+
+
+def _position_affine(like: torch.Tensor, cfg: ModelConfig) -> tuple[torch.Tensor, torch.Tensor]:
+    centre = torch.tensor(cfg.position_center, dtype=like.dtype, device=like.device)
+    half = torch.tensor(cfg.position_half_extent, dtype=like.dtype, device=like.device)
+    return centre, half
+
+
+class DepthEncoder(nn.Module):
+    """Stride-2 3x3 convolutions over the normalised 32x32 image, then a linear feature layer."""
+
+    def __init__(self, cfg: ModelConfig, depth_range: DepthRange, batch_norm: bool) -> None:
+        super().__init__()
+        self.depth_range = depth_range
+        layers: list[nn.Module] = []
+        channels, side = 1, DEPTH_SIDE
+        for out in cfg.conv_channels:
+            layers.append(nn.Conv2d(channels, out, 3, stride=2, padding=1, bias=not batch_norm))
+            if batch_norm:
+                layers.append(nn.BatchNorm2d(out))
+            layers.append(nn.LeakyReLU(cfg.leaky_slope))
+            channels, side = out, (side + 1) // 2
+        layers += [nn.Flatten(), nn.Linear(channels * side * side, cfg.depth_features),
+                   nn.LeakyReLU(cfg.leaky_slope)]
+        self.net = nn.Sequential(*layers)
+
+    def forward(self, depth: torch.Tensor) -> torch.Tensor:
+        """Depth (N, 1024) or (N, 32, 32) in metres → features (N, depth_features)."""
+        image = normalise_depth(depth.reshape(-1, 1, DEPTH_SIDE, DEPTH_SIDE), self.depth_range)
+        return self.net(image)
+
+
+def _mlp(sizes: list[int], slope: float, batch_norm: bool) -> nn.Sequential:
+    layers: list[nn.Module] = []
+    for a, b in zip(sizes[:-1], sizes[1:], strict=True):
+        layers.append(nn.Linear(a, b, bias=not batch_norm))
+        if batch_norm:
+            layers.append(nn.BatchNorm1d(b))
+        layers.append(nn.LeakyReLU(slope))
+    return nn.Sequential(*layers)
+
+
+class Generator(nn.Module):
+    """(z, depth) → grasp in network space; `encode` once per image, `decode` per latent."""
+
+    def __init__(self, cfg: ModelConfig, depth_range: DepthRange) -> None:
+        super().__init__()
+        self.cfg, self.depth_range = cfg, depth_range
+        self.encoder = DepthEncoder(cfg, depth_range, batch_norm=True)
+        sizes = [cfg.latent_dim + cfg.depth_features, *cfg.generator_hidden]
+        self.body = _mlp(sizes, cfg.leaky_slope, batch_norm=True)
+        self.out = nn.Linear(sizes[-1], GRASP_DIM)
+
+    def encode(self, depth: torch.Tensor) -> torch.Tensor:
+        return self.encoder(depth)
+
+    def decode(self, z: torch.Tensor, features: torch.Tensor) -> torch.Tensor:
+        raw = self.out(self.body(torch.cat([z, features], dim=1)))
+        position = torch.tanh(raw[:, :3])
+        quat = nn.functional.normalize(raw[:, 3:7], dim=1, eps=1e-8)
+        quat = torch.where(quat[:, :1] < 0, -quat, quat)
+        types = torch.softmax(raw[:, 7:], dim=1)
+        return torch.cat([position, quat, types], dim=1)
+
+    def forward(self, z: torch.Tensor, depth: torch.Tensor) -> torch.Tensor:
+        return self.decode(z, self.encode(depth))
+
+
+class Critic(nn.Module):
+    """(grasp in network space, depth) → unbounded score; `head` reuses encoded features."""
+
+    def __init__(self, cfg: ModelConfig, depth_range: DepthRange) -> None:
+        super().__init__()
+        self.cfg, self.depth_range = cfg, depth_range
+        self.encoder = DepthEncoder(cfg, depth_range, batch_norm=False)
+        sizes = [GRASP_DIM + cfg.depth_features, *cfg.critic_hidden]
+        self.body = _mlp(sizes, cfg.leaky_slope, batch_norm=False)
+        self.out = nn.Linear(sizes[-1], 1)
+
+    def encode(self, depth: torch.Tensor) -> torch.Tensor:
+        return self.encoder(depth)
+
+    def head(self, grasps: torch.Tensor, features: torch.Tensor) -> torch.Tensor:
+        return self.out(self.body(torch.cat([grasps, features], dim=1))).squeeze(1)
+
+    def forward(self, grasps: torch.Tensor, depth: torch.Tensor) -> torch.Tensor:
+        return self.head(grasps, self.encode(depth))
+
+
+def network_config(cfg: ModelConfig, depth_range: DepthRange) -> dict[str, Any]:
+    """The plain-dict config embedded in saved models (loadable with `weights_only=True`)."""
+    return {"model": asdict(cfg), "near": depth_range.near, "far": depth_range.far,
+            "grasp_types": list(GRASP_TYPES)}
+
+
+def configs_from_dict(data: dict[str, Any]) -> tuple[ModelConfig, DepthRange]:
+    """Inverse of `network_config`, validated like params.yaml."""
+    try:
+        model = from_dict(ModelConfig, data["model"], "model")
+        return model, DepthRange(float(data["near"]), float(data["far"]))
+    except KeyError as exc:
+        raise ConfigError(f"saved model config lacks {exc.args[0]!r}") from exc

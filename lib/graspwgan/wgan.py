@@ -1,0 +1,289 @@
+"""Training of the conditional WGAN-GP (Patzelt et al. 2019, eqs. 1 and 2).
+
+Critic loss  L_C = E[C(x̃|d)] − E[C(x|d)] + λ E[(‖∇_x̂ C(x̂|d)‖₂ − 1)²],
+             x̃ = G(z|d), x̂ = αx + (1−α)x̃, α ~ U[0,1], z ~ U[-1,1]^n, with x, x̃, x̂ for the same
+             depth image d and the gradient taken w.r.t. the grasp input only.
+Generator    L_G = −E[C(G(z|d)|d)], one step after every `n_critic` critic steps.
+
+Every critic step consumes one real batch, so an epoch is one pass over the data by the
+critic. All randomness after initialisation (z, α) comes from one CPU `torch.Generator`, saved
+in each checkpoint with the optimiser states; the data order of epoch e depends only on
+(seed, e). A run resumed from a checkpoint therefore continues bit for bit on CPU.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import torch
+
+from graspwgan.atomic import atomic_file
+from graspwgan.config import bounded
+from graspwgan.networks import (
+    MODEL_FORMAT,
+    Critic,
+    DepthRange,
+    Generator,
+    ModelConfig,
+    network_config,
+    to_network_space,
+)
+from graspwgan.shard_data import ShardDataset
+
+CHECKPOINT_FORMAT = "graspwgan.checkpoint/1"
+# Train settings that may change between an interrupted run and its resumption.
+RESUMABLE_CHANGES = ("epochs", "checkpoint_every", "device")
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Section `train` of params.yaml."""
+
+    epochs: int = field(metadata=bounded(ge=1))
+    batch_size: int = field(metadata=bounded(ge=2))
+    lr: float = field(metadata=bounded(gt=0))
+    beta1: float = field(metadata=bounded(ge=0, lt=1))
+    beta2: float = field(metadata=bounded(ge=0, lt=1))
+    n_critic: int = field(metadata=bounded(ge=1))
+    gp_lambda: float = field(metadata=bounded(ge=0))
+    seed: int = field(metadata=bounded(ge=0))
+    device: Literal["auto", "cpu", "cuda"]
+    checkpoint_every: int = field(metadata=bounded(ge=1))
+    max_rows_in_memory: int = field(metadata=bounded(ge=1))
+
+
+@dataclass
+class TrainState:
+    """Everything that evolves during training; a checkpoint is exactly this."""
+
+    generator: Generator
+    critic: Critic
+    opt_g: torch.optim.Adam
+    opt_c: torch.optim.Adam
+    noise: torch.Generator
+    epoch: int = 0  # completed epochs
+    step: int = 0   # critic steps so far (generator steps at every n_critic-th)
+    history: list[dict[str, float]] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    history: list[dict[str, float]]
+    epochs_run: int          # epochs trained in this call (0 if the checkpoint was complete)
+    resumed_from: int | None  # completed epochs found in the checkpoint, None if fresh
+    note: str                # why a checkpoint was or was not used
+    seconds: float
+    samples_per_s: float
+    data_wait_fraction: float
+
+
+def resolve_device(name: str) -> torch.device:
+    """`auto` → CUDA when available, else CPU; `cuda` without a GPU is an error."""
+    if name == "cuda" and not torch.cuda.is_available():
+        raise RuntimeError("train.device is 'cuda' but no CUDA device is available")
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    return torch.device(name)
+
+
+def gradient_penalty(score: Callable[[torch.Tensor], torch.Tensor], real: torch.Tensor,
+                     fake: torch.Tensor, alpha: torch.Tensor, gp_lambda: float) -> torch.Tensor:
+    """λ·mean((‖∇ score(x̂)‖ − 1)²) at x̂ = α·real + (1−α)·fake, differentiable (eq. 2)."""
+    interp = (alpha * real + (1.0 - alpha) * fake).detach().requires_grad_(True)
+    (grad,) = torch.autograd.grad(score(interp).sum(), interp, create_graph=True)
+    return gp_lambda * ((grad.norm(dim=1) - 1.0) ** 2).mean()
+
+
+def uniform_latent(n: int, dim: int, rng: torch.Generator, device: torch.device) -> torch.Tensor:
+    """z ~ U[-1, 1]^dim, drawn on the CPU generator so CPU and CUDA runs see the same z."""
+    return (torch.rand(n, dim, generator=rng) * 2.0 - 1.0).to(device)
+
+
+def build_state(model_cfg: ModelConfig, train_cfg: TrainConfig, depth_range: DepthRange,
+                device: torch.device) -> TrainState:
+    """Freshly initialised networks and optimisers, seeded from `train.seed`."""
+    torch.manual_seed(train_cfg.seed)
+    generator = Generator(model_cfg, depth_range).to(device)
+    critic = Critic(model_cfg, depth_range).to(device)
+    betas = (train_cfg.beta1, train_cfg.beta2)
+    noise = torch.Generator().manual_seed(train_cfg.seed + 1)
+    return TrainState(generator, critic,
+                      torch.optim.Adam(generator.parameters(), lr=train_cfg.lr, betas=betas),
+                      torch.optim.Adam(critic.parameters(), lr=train_cfg.lr, betas=betas), noise)
+
+
+def critic_step(state: TrainState, depth: torch.Tensor, real: torch.Tensor,
+                cfg: TrainConfig) -> dict[str, float]:
+    """One critic update on a batch of (depth, real grasp in network space)."""
+    n, device = len(real), real.device
+    z = uniform_latent(n, state.generator.cfg.latent_dim, state.noise, device)
+    alpha = torch.rand(n, 1, generator=state.noise).to(device)
+    with torch.no_grad():
+        fake = state.generator(z, depth)
+    features = state.critic.encode(depth)
+    real_score = state.critic.head(real, features).mean()
+    fake_score = state.critic.head(fake, features).mean()
+    gp = gradient_penalty(lambda x: state.critic.head(x, features), real, fake, alpha,
+                          cfg.gp_lambda)
+    loss = fake_score - real_score + gp
+    state.opt_c.zero_grad(set_to_none=True)
+    loss.backward()
+    state.opt_c.step()
+    return {"critic_loss": loss.item(), "wasserstein": (real_score - fake_score).item(),
+            "gradient_penalty": gp.item()}
+
+
+def generator_step(state: TrainState, depth: torch.Tensor) -> float:
+    """One generator update; the critic's depth features carry no gradient to G, so no_grad."""
+    z = uniform_latent(len(depth), state.generator.cfg.latent_dim, state.noise, depth.device)
+    with torch.no_grad():
+        features = state.critic.encode(depth)
+    loss = -state.critic.head(state.generator(z, depth), features).mean()
+    state.opt_g.zero_grad(set_to_none=True)
+    loss.backward()
+    state.opt_g.step()
+    return loss.item()
+
+
+def run_epoch(state: TrainState, data: ShardDataset, cfg: TrainConfig,
+              device: torch.device) -> dict[str, float]:
+    """Train one epoch; return the epoch means of the losses and timing figures."""
+    state.generator.train()
+    state.critic.train()
+    sums = {"critic_loss": 0.0, "wasserstein": 0.0, "gradient_penalty": 0.0}
+    g_losses: list[float] = []
+    wait, start, batches = 0.0, time.perf_counter(), iter(data.epoch(state.epoch))
+    for _ in range(len(data)):
+        t0 = time.perf_counter()
+        batch = next(batches)
+        depth = torch.from_numpy(batch.depth).to(device)
+        real = to_network_space(torch.from_numpy(batch.grasp).to(device), state.generator.cfg)
+        wait += time.perf_counter() - t0
+        for key, value in critic_step(state, depth, real, cfg).items():
+            sums[key] += value
+        state.step += 1
+        if state.step % cfg.n_critic == 0:
+            g_losses.append(generator_step(state, depth))
+    seconds = time.perf_counter() - start
+    metrics = {k: v / len(data) for k, v in sums.items()}
+    if g_losses:
+        metrics["generator_loss"] = sum(g_losses) / len(g_losses)
+    metrics.update(epoch_seconds=seconds, data_wait_fraction=wait / seconds,
+                   samples_per_s=len(data) * data.batch_size / seconds)
+    state.epoch += 1
+    state.history.append(metrics)
+    return metrics
+
+
+def resume_key(model_cfg: ModelConfig, train_cfg: TrainConfig, depth_range: DepthRange,
+               data: ShardDataset) -> dict[str, Any]:
+    """What must match for a checkpoint to be continued (JSON-normalised for comparison)."""
+    train = {k: v for k, v in asdict(train_cfg).items() if k not in RESUMABLE_CHANGES}
+    key = {"network": network_config(model_cfg, depth_range), "train": train,
+           "data": data.fingerprint()}
+    return json.loads(json.dumps(key))
+
+
+def save_checkpoint(state: TrainState, path: Path, key: dict[str, Any]) -> None:
+    """Write the whole training state atomically (tmp file, then rename)."""
+    payload = {
+        "format": CHECKPOINT_FORMAT, "resume_key": key, "epoch": state.epoch,
+        "step": state.step, "history": state.history,
+        "generator": state.generator.state_dict(), "critic": state.critic.state_dict(),
+        "opt_g": state.opt_g.state_dict(), "opt_c": state.opt_c.state_dict(),
+        "noise": state.noise.get_state(), "torch_rng": torch.get_rng_state(),
+    }
+    with atomic_file(path) as tmp:
+        torch.save(payload, tmp)
+
+
+def try_resume(state: TrainState, path: Path, key: dict[str, Any], epochs: int) -> str:
+    """Load `path` into `state` if it belongs to this run; return why it was (not) used."""
+    if not path.is_file():
+        return "no checkpoint, starting fresh"
+    ckpt = torch.load(path, map_location="cpu", weights_only=True)
+    if ckpt.get("format") != CHECKPOINT_FORMAT or ckpt.get("resume_key") != key:
+        return f"checkpoint {path} is from a different config or data, starting fresh"
+    if ckpt["epoch"] > epochs:
+        return f"checkpoint {path} has {ckpt['epoch']} epochs > train.epochs, starting fresh"
+    state.generator.load_state_dict(ckpt["generator"])
+    state.critic.load_state_dict(ckpt["critic"])
+    state.opt_g.load_state_dict(ckpt["opt_g"])
+    state.opt_c.load_state_dict(ckpt["opt_c"])
+    state.noise.set_state(ckpt["noise"])
+    torch.set_rng_state(ckpt["torch_rng"])
+    state.epoch, state.step, state.history = ckpt["epoch"], ckpt["step"], list(ckpt["history"])
+    return f"resumed from {path} after epoch {state.epoch}"
+
+
+def save_model(module: Generator | Critic, kind: str, path: Path, epochs: int) -> None:
+    """A self-contained model file: weights plus the config needed to rebuild the network."""
+    payload = {"format": MODEL_FORMAT.format(kind=kind), "epochs_trained": epochs,
+               "config": network_config(module.cfg, module.depth_range),
+               "state_dict": {k: v.cpu() for k, v in module.state_dict().items()}}
+    with atomic_file(path) as tmp:
+        torch.save(payload, tmp)
+
+
+class _Metrics:
+    """dvclive logging; the lead declares the plots in dvc.yaml, hence dvcyaml=False."""
+
+    KEYS = ("critic_loss", "wasserstein", "gradient_penalty", "generator_loss",
+            "data_wait_fraction", "samples_per_s")
+
+    def __init__(self, live_dir: Path | None, history: list[dict[str, float]]) -> None:
+        self.live = None
+        if live_dir is not None:
+            from dvclive import Live
+
+            # A fresh Live replays the checkpoint's history, so the files always match the
+            # weights, even when a run died between logging and checkpointing.
+            self.live = Live(str(live_dir), dvcyaml=False, save_dvc_exp=False)
+            for metrics in history:
+                self.log(metrics)
+
+    def log(self, metrics: dict[str, float]) -> None:
+        if self.live is None:
+            return
+        for key in self.KEYS:
+            if key in metrics:
+                self.live.log_metric(f"train/{key}", metrics[key])
+        self.live.next_step()
+
+    def end(self) -> None:
+        if self.live is not None:
+            self.live.end()
+
+
+def train(data: ShardDataset, model_cfg: ModelConfig, train_cfg: TrainConfig,
+          depth_range: DepthRange, out_dir: str | Path, *, live_dir: str | Path | None = None,
+          on_epoch: Callable[[int, dict[str, float]], None] | None = None) -> TrainResult:
+    """Train (or resume) and write `generator.pt`, `critic.pt` and `checkpoint.pt` in out_dir."""
+    out_dir, device = Path(out_dir), resolve_device(train_cfg.device)
+    state = build_state(model_cfg, train_cfg, depth_range, device)
+    key, ckpt_path = resume_key(model_cfg, train_cfg, depth_range, data), out_dir / "checkpoint.pt"
+    note = try_resume(state, ckpt_path, key, train_cfg.epochs)
+    resumed_from = state.epoch if note.startswith("resumed") else None
+    metrics_log = _Metrics(Path(live_dir) if live_dir else None, state.history)
+    first, start, wait = state.epoch, time.perf_counter(), 0.0
+    while state.epoch < train_cfg.epochs:
+        metrics = run_epoch(state, data, train_cfg, device)
+        wait += metrics["data_wait_fraction"] * metrics["epoch_seconds"]
+        metrics_log.log(metrics)
+        if state.epoch % train_cfg.checkpoint_every == 0 or state.epoch == train_cfg.epochs:
+            save_checkpoint(state, ckpt_path, key)
+        if on_epoch is not None:
+            on_epoch(state.epoch, metrics)
+    metrics_log.end()
+    save_model(state.generator, "generator", out_dir / "generator.pt", state.epoch)
+    save_model(state.critic, "critic", out_dir / "critic.pt", state.epoch)
+    seconds = time.perf_counter() - start
+    run = state.epoch - first
+    return TrainResult(state.history, run, resumed_from, note, seconds,
+                       run * len(data) * data.batch_size / seconds if run else 0.0,
+                       wait / seconds if run else 0.0)

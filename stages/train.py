@@ -1,0 +1,51 @@
+"""Stage train@<dataset>: the conditional WGAN-GP on the dataset's Parquet shards.
+
+Writes models/<dataset>/{generator,critic}.pt (config embedded) and checkpoint.pt (resumed
+when the run was interrupted), and dvclive metrics under reports/train/<dataset>/.
+"""
+
+from pathlib import Path
+
+import typer
+
+from graspwgan.config import load_section
+from graspwgan.depth import CameraConfig
+from graspwgan.networks import DepthRange, ModelConfig
+from graspwgan.progress import console, make_progress, summary
+from graspwgan.shard_data import ShardDataset
+from graspwgan.wgan import TrainConfig, train
+
+app = typer.Typer(add_completion=False)
+
+
+@app.command()
+def main(dataset: str = "primitives", params: Path = Path("params.yaml")) -> None:
+    train_cfg = load_section(params, "train", TrainConfig)
+    model_cfg = load_section(params, "model", ModelConfig)
+    cam = load_section(params, "camera", CameraConfig)
+    data = ShardDataset(Path("data/shards") / dataset, train_cfg.batch_size, train_cfg.seed,
+                        train_cfg.max_rows_in_memory)
+    out = Path("models") / dataset
+    with make_progress() as progress:
+        task = progress.add_task(f"train@{dataset}", total=train_cfg.epochs)
+
+        def on_epoch(epoch: int, m: dict[str, float]) -> None:
+            progress.update(task, completed=epoch, description=(
+                f"train@{dataset} W={m['wasserstein']:.3f} GP={m['gradient_penalty']:.3f}"))
+
+        result = train(data, model_cfg, train_cfg, DepthRange(cam.near, cam.far), out,
+                       live_dir=Path("reports/train") / dataset, on_epoch=on_epoch)
+    console.print(result.note)
+    last = result.history[-1]
+    if result.epochs_run == 0:
+        summary(f"train@{dataset}: checkpoint already complete ({len(result.history)} epochs), "
+                f"final W={last['wasserstein']:.4f}; models re-exported → {out}")
+        return
+    summary(f"train@{dataset}: {data.num_rows} rows, {result.epochs_run} epochs in "
+            f"{result.seconds:.0f} s ({result.samples_per_s:.0f} samples/s, data wait "
+            f"{100 * result.data_wait_fraction:.1f}%), final W={last['wasserstein']:.4f} "
+            f"→ {out}")
+
+
+if __name__ == "__main__":
+    app()

@@ -1,0 +1,211 @@
+"""Conditional WGAN-GP: penalty, output contract, learning a toy conditional set, resuming."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+import torch
+import yaml
+from conftest import PARAMS, REPO
+from typer.testing import CliRunner
+
+from graspwgan.cli import app
+from graspwgan.config import load_section
+from graspwgan.grasp import make_grasp, validation_error
+from graspwgan.networks import DepthRange, Generator, ModelConfig
+from graspwgan.rotations import quat_about_z
+from graspwgan.sampling import load_generator, sample_grasps, types_to_one_hot
+from graspwgan.shard_data import ShardDataError, ShardDataset
+from graspwgan.shards import ShardRows, write_shards
+from graspwgan.wgan import TrainConfig, gradient_penalty, save_model, train
+
+DEPTH = DepthRange(0.05, 1.0)
+MODEL = ModelConfig(latent_dim=2, conv_channels=(4, 8), depth_features=16,
+                    generator_hidden=(32, 32), critic_hidden=(32, 32), leaky_slope=0.2,
+                    position_center=(0.0, 0.0, 0.12), position_half_extent=(0.25, 0.25, 0.25))
+TRAIN = TrainConfig(epochs=1, batch_size=32, lr=1e-4, beta1=0.5, beta2=0.9, n_critic=5,
+                    gp_lambda=10.0, seed=0, device="cpu", checkpoint_every=1,
+                    max_rows_in_memory=10_000)
+CENTRES = np.array([[0.15, 0.0, 0.10], [-0.15, 0.05, 0.15]])
+
+
+def toy_images() -> np.ndarray:
+    """Two clearly different depth images: an empty scene, and a near block on the left."""
+    empty = np.full((32, 32), DEPTH.far, np.float32)
+    block = empty.copy()
+    block[8:24, 4:16] = 0.3
+    return np.stack([empty.ravel(), block.ravel()])
+
+
+def write_toy_shards(out: Path, per_image: int = 128, rows_per_shard: int = 100,
+                     seed: int = 0) -> Path:
+    """Image k's grasps cluster around CENTRES[k] (σ = 1 cm), with their own rotation and type."""
+    rng = np.random.default_rng(seed)
+    images, grasps, labels = [], [], []
+    for k, centre in enumerate(CENTRES):
+        for _ in range(per_image):
+            quat = quat_about_z(k * np.pi / 2 + rng.normal(0, 0.05))
+            grasps.append(make_grasp(centre + rng.normal(0, 0.01, 3), quat, 3 * k))
+            images.append(toy_images()[k])
+            labels.append(3 * k)
+    n = len(grasps)
+    rows = ShardRows(
+        object_id=[f"toy{i % 2}" for i in range(n)], dataset=["toy"] * n,
+        rotation=np.zeros(n, np.int16), angle=np.zeros(n, np.float32),
+        depth=np.array(images, np.float32), grasp=np.array(grasps, np.float32),
+        grasp_type=np.array(labels, np.int8), source=["test"] * n)
+    write_shards(rows, out, rows_per_shard)
+    return out
+
+
+@pytest.fixture(scope="module")
+def toy_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return write_toy_shards(tmp_path_factory.mktemp("shards") / "toy")
+
+
+def dataset(path: Path, cfg: TrainConfig) -> ShardDataset:
+    return ShardDataset(path, cfg.batch_size, cfg.seed, cfg.max_rows_in_memory)
+
+
+def test_gradient_penalty_closed_form_for_linear_critic() -> None:
+    gen = torch.Generator().manual_seed(3)
+    w = torch.randn(11, generator=gen, dtype=torch.float64)
+    real, fake = (torch.randn(64, 11, generator=gen, dtype=torch.float64) for _ in range(2))
+    alpha = torch.rand(64, 1, generator=gen, dtype=torch.float64)
+    gp = gradient_penalty(lambda x: x @ w, real, fake, alpha, 10.0)
+    assert gp.item() == pytest.approx(10.0 * (w.norm().item() - 1.0) ** 2, rel=1e-12)
+
+
+def test_generated_grasps_obey_contract(tmp_path: Path) -> None:
+    torch.manual_seed(0)
+    generator = Generator(MODEL, DEPTH)
+    save_model(generator, "generator", tmp_path / "generator.pt", epochs=0)
+    loaded, config = load_generator(tmp_path)
+    depth = np.random.default_rng(0).uniform(0.0, 1.5, (7, 32, 32))
+    grasps = sample_grasps(loaded, depth, n_per_image=9, seed=1)
+    assert grasps.shape == (7, 9, 11) and config["model"]["latent_dim"] == 2
+    assert np.allclose(np.linalg.norm(grasps[..., 3:7], axis=-1), 1.0, atol=1e-9)
+    assert np.all(grasps[..., 3] >= 0)
+    assert np.all(grasps[..., 7:] >= 0) and np.allclose(grasps[..., 7:].sum(-1), 1.0, atol=1e-5)
+    assert all(validation_error(g) is None for g in types_to_one_hot(grasps).reshape(-1, 11))
+    assert np.array_equal(grasps, sample_grasps(loaded, depth.reshape(7, -1), 9, seed=1))
+    grid = np.stack(np.meshgrid(np.linspace(-1, 1, 3), np.linspace(-1, 1, 3)), -1).reshape(-1, 2)
+    assert sample_grasps(loaded, depth[:2], z=grid).shape == (2, 9, 11)
+    with pytest.raises(ValueError, match="shape"):
+        sample_grasps(loaded, depth[:, :16], 2)
+
+
+def _mean_distances(generator: Generator) -> np.ndarray:
+    """dist[k, j]: mean distance of image k's sampled positions to cluster centre j."""
+    positions = sample_grasps(generator.eval(), toy_images(), n_per_image=200, seed=5)[..., :3]
+    return np.linalg.norm(positions[:, :, None, :] - CENTRES[None, None], axis=-1).mean(1)
+
+
+def test_training_moves_samples_to_their_own_cluster(toy_dir: Path, tmp_path: Path) -> None:
+    # lr 1e-3 (not the paper's 1e-4) so that ~640 critic steps suffice; a few seconds on 2 cores.
+    cfg = dataclasses.replace(TRAIN, epochs=80, lr=1e-3)
+    torch.manual_seed(cfg.seed)
+    before = _mean_distances(Generator(MODEL, DEPTH))
+    train(dataset(toy_dir, cfg), MODEL, cfg, DEPTH, tmp_path)
+    after = _mean_distances(load_generator(tmp_path)[0])
+    own, other = np.diag(after), np.diag(after[::-1])
+    assert np.all(own < 0.3 * other), after
+    assert np.all(own < 0.5 * np.diag(before)), (before, after)
+    assert not np.all(np.diag(before) < 0.3 * np.diag(before[::-1]))  # fails untrained
+
+
+def test_resume_continues_bit_for_bit(toy_dir: Path, tmp_path: Path) -> None:
+    two = dataclasses.replace(TRAIN, epochs=2)
+    train(dataset(toy_dir, two), MODEL, two, DEPTH, tmp_path / "straight")
+    first = train(dataset(toy_dir, TRAIN), MODEL, TRAIN, DEPTH, tmp_path / "resumed",
+                  live_dir=tmp_path / "live")
+    second = train(dataset(toy_dir, two), MODEL, two, DEPTH, tmp_path / "resumed",
+                   live_dir=tmp_path / "live")
+    assert first.resumed_from is None and second.resumed_from == 1 and second.epochs_run == 1
+    for name in ("generator.pt", "critic.pt"):
+        a = torch.load(tmp_path / "straight" / name, weights_only=True)["state_dict"]
+        b = torch.load(tmp_path / "resumed" / name, weights_only=True)["state_dict"]
+        assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a), name
+    metrics = json.loads((tmp_path / "live" / "metrics.json").read_text())
+    assert metrics["step"] == 1 and "wasserstein" in metrics["train"]
+    tsv = tmp_path / "live" / "plots" / "metrics" / "train" / "critic_loss.tsv"
+    assert len(tsv.read_text().splitlines()) == 3  # header + 2 epochs
+
+
+def test_streaming_visits_every_row_once(toy_dir: Path) -> None:
+    cfg = dataclasses.replace(TRAIN, max_rows_in_memory=10)
+    streamed, in_memory = dataset(toy_dir, cfg), dataset(toy_dir, TRAIN)
+    assert streamed.streaming and not in_memory.streaming and len(streamed) == 8
+    for data in (streamed, in_memory):
+        seen = np.concatenate([b.grasp for b in data.epoch(0)])
+        assert seen.shape == (256, 11) and len(np.unique(seen, axis=0)) == 256
+        assert not np.array_equal(seen, np.concatenate([b.grasp for b in data.epoch(1)]))
+
+
+def test_bad_shards_are_named(tmp_path: Path) -> None:
+    with pytest.raises(FileNotFoundError, match="missing"):
+        ShardDataset(tmp_path / "missing", 32, 0, 100)
+    bad = write_toy_shards(tmp_path / "bad", per_image=20)
+    table_path = sorted(bad.glob("*.parquet"))[0]
+    table = pq.read_table(table_path)
+    depth = table.column("depth").combine_chunks().flatten().to_numpy().copy()
+    depth[5] = np.nan
+    new = table.set_column(table.schema.get_field_index("depth"), "depth",
+                           pa.FixedSizeListArray.from_arrays(depth, 1024))
+    pq.write_table(new, table_path)
+    with pytest.raises(ShardDataError, match="NaN.*depth"):
+        ShardDataset(bad, 8, 0, 100)
+
+
+def test_cli_sample_prints_grasps(tmp_path: Path) -> None:
+    torch.manual_seed(0)
+    save_model(Generator(MODEL, DEPTH), "generator", tmp_path / "generator.pt", epochs=0)
+    np.save(tmp_path / "image.npy", toy_images()[1].reshape(32, 32))
+    runner = CliRunner()
+    args = ["sample", "--model", str(tmp_path), "--depth", str(tmp_path / "image.npy"), "-n", "5"]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    records = json.loads(result.stdout)
+    assert len(records) == 5 and {"px", "qw", "t3", "type"} <= set(records[0])
+    csv_out = runner.invoke(app, [*args, "--format", "csv"])
+    assert csv_out.exit_code == 0 and len(csv_out.stdout.strip().splitlines()) == 6
+
+
+def test_params_sections_load() -> None:
+    assert load_section(PARAMS, "model", ModelConfig).latent_dim >= 1
+    assert load_section(PARAMS, "train", TrainConfig).n_critic >= 1
+
+
+def test_train_stage_writes_models_and_metrics(tmp_path: Path,
+                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.syspath_prepend(str(REPO))  # stages/ is a top-level package of the repo
+    from stages.train import app as stage
+
+    params = yaml.safe_load(PARAMS.read_text())
+    params["model"] = dataclasses.asdict(MODEL)
+    params["train"] = dataclasses.asdict(dataclasses.replace(TRAIN, epochs=2))
+    (tmp_path / "params.yaml").write_text(yaml.safe_dump(params))
+    write_toy_shards(tmp_path / "data" / "shards" / "toy", per_image=32)
+    monkeypatch.chdir(tmp_path)
+    result = CliRunner().invoke(stage, ["--dataset", "toy"])
+    assert result.exit_code == 0, result.output
+    for name in ("generator.pt", "critic.pt", "checkpoint.pt"):
+        assert (tmp_path / "models" / "toy" / name).is_file()
+    assert (tmp_path / "reports" / "train" / "toy" / "metrics.json").is_file()
+    assert load_generator(tmp_path / "models" / "toy")[0].cfg == MODEL
+
+
+def test_wrong_column_type_is_named(tmp_path: Path) -> None:
+    out = tmp_path / "wrong"
+    out.mkdir()
+    table = pa.table({"depth": pa.FixedSizeListArray.from_arrays(np.zeros(512, np.float32), 512),
+                      "grasp": pa.FixedSizeListArray.from_arrays(np.zeros(11, np.float32), 11)})
+    pq.write_table(table, out / "train-00000.parquet")
+    with pytest.raises(ShardDataError, match="'depth' is fixed_size_list"):
+        ShardDataset(out, 1, 0, 100)
