@@ -40,6 +40,10 @@ def simulate(
 ) -> None:
     """Run one grasp trial on one primitive and print its outcome as JSON."""
     import json
+    import os
+
+    if render is not None:
+        os.environ.setdefault("MUJOCO_GL", "egl")  # read by MuJoCo at import; must come first
 
     import numpy as np
 
@@ -66,7 +70,8 @@ def simulate(
             raise typer.BadParameter(f"not a list of numbers: {exc}",
                                      param_hint="--grasp") from exc
     else:
-        grasps = plan_grasps(obj, load_section(params, "planner", PlannerConfig))
+        grasps = plan_grasps(obj, load_section(params, "planner", PlannerConfig),
+                             planner_rank + 1)
         if planner_rank >= len(grasps):
             raise typer.BadParameter(f"the planner has only {len(grasps)} grasps for this object",
                                      param_hint="--planner-rank")

@@ -22,6 +22,7 @@ class LabelConfig:
     """`label.<dataset>`: how many grasps to keep per object (paper: 2 for primitives)."""
 
     top_k: int = field(metadata=bounded(ge=1))
+    sim_filter: bool  # keep only grasps that lift the object in simulation
 
 
 LABEL_COLUMNS = ["object_id", "rank", "grasp", "grasp_type", "score", "source"]
@@ -60,3 +61,55 @@ def keep_top_k(labels: pd.DataFrame, k: int) -> pd.DataFrame:
     kept = labels.sort_values(["object_id", "rank"]).groupby("object_id").head(k).copy()
     kept["rank"] = kept.groupby("object_id").cumcount()
     return kept.reset_index(drop=True)
+
+
+def filter_by_simulation(objects: list[PrimitiveObject], candidates: pd.DataFrame, k: int,
+                         sim_cfg, hand_cfg, progress: bool = True
+                         ) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """The best `k` candidates of each object that lift it in simulation; and all trials run.
+
+    Candidates are simulated in rank order, in rounds: each round tries, for every object
+    still short of `k` successes, its next (k - found) candidates. The planner ranks well, so
+    most objects need only their first k trials. Deterministic for any worker count.
+    """
+    from graspwgan.evaluation import evaluate_trials
+
+    by_id = {o.object_id: o for o in objects}
+    ranked = {oid: g.sort_values("rank") for oid, g in candidates.groupby("object_id")}
+    tried = dict.fromkeys(ranked, 0)
+    found: dict[str, list[int]] = {oid: [] for oid in ranked}
+    trials = []
+    while True:
+        batch = [(oid, int(i)) for oid, g in ranked.items() if len(found[oid]) < k
+                 for i in g.index[tried[oid]: tried[oid] + k - len(found[oid])]]
+        if not batch:
+            break
+        rows = candidates.loc[[i for _, i in batch]]
+        sim = evaluate_trials([by_id[oid] for oid, _ in batch], np.stack(rows["grasp"]), None,
+                              sim_cfg, hand_cfg, progress=progress)
+        for (oid, i), ok in zip(batch, sim["success"], strict=True):
+            tried[oid] += 1
+            if ok:
+                found[oid].append(i)
+        trials.append(sim.assign(candidate=[i for _, i in batch],
+                                 grasp_type=rows["grasp_type"].to_numpy()))
+    kept = candidates.loc[[i for oid in ranked for i in found[oid]]]
+    return keep_top_k(kept, k), pd.concat(trials, ignore_index=True)
+
+
+def filter_stats(trials: pd.DataFrame, kept: pd.DataFrame, n_objects: int) -> dict:
+    """How many simulated candidates passed, by shape and by grasp type; objects left out."""
+    from graspwgan.grasp import GRASP_TYPES
+
+    def rates(col: pd.Series) -> dict:
+        grouped = trials.groupby(col)["success"]
+        return {str(key): {"simulated": int(n), "passed": int(p)}
+                for key, n, p in zip(grouped.size().index, grouped.size(), grouped.sum(),
+                                     strict=True)}
+
+    names = trials["grasp_type"].map(lambda t: GRASP_TYPES[int(t)])
+    return {
+        "simulated": len(trials), "passed": int(trials["success"].sum()),
+        "objects": n_objects, "objects_without_grasp": n_objects - kept["object_id"].nunique(),
+        "by_shape": rates(trials["shape"]), "by_grasp_type": rates(names),
+    }

@@ -133,3 +133,44 @@ def plot_latent_map(grasps: np.ndarray, success: np.ndarray, axis: np.ndarray, t
     with atomic_file(path) as tmp:
         fig.savefig(tmp, dpi=90, format="png")
     plt.close(fig)
+
+
+def pick_objects(objects: list, per_shape: int) -> list:
+    """The first `per_shape` objects of each shape, in table order."""
+    picked, seen = [], {}
+    for obj in objects:
+        if seen.get(obj.shape, 0) < per_shape:
+            picked.append(obj)
+            seen[obj.shape] = seen.get(obj.shape, 0) + 1
+    return picked
+
+
+def latent_study(objects: list, generator, cfg: LatentConfig, cam, sim_cfg, hand_cfg,
+                 fig_dir, progress: bool = True) -> tuple[dict, dict[str, np.ndarray]]:
+    """Grid grasps of each picked object simulated and plotted; metrics per object and mean."""
+    from pathlib import Path
+
+    from graspwgan.depth import render_depth
+    from graspwgan.evaluation import evaluate_trials
+    from graspwgan.sampling import sample_grasps, types_to_one_hot
+
+    picked = pick_objects(objects, cfg.objects_per_shape)
+    z, axis = latent_grid(cfg, generator.cfg.latent_dim)
+    images = np.stack([render_depth(o, cam) for o in picked])
+    grasps = types_to_one_hot(sample_grasps(generator, images, z=z))
+    n = len(z)
+    sim = evaluate_trials([o for o in picked for _ in range(n)], grasps.reshape(-1, 11), None,
+                          sim_cfg, hand_cfg, progress=progress)
+    success = sim["success"].to_numpy().reshape(len(picked), n)
+    per_object, grids = {}, {}
+    for k, obj in enumerate(picked):
+        m = latent_metrics(grasps[k], cfg.grid)
+        m["success_rate"] = float(success[k].mean())
+        per_object[obj.object_id] = m
+        grids[obj.object_id] = grasps[k]
+        plot_latent_map(grasps[k], success[k], axis, f"{obj.object_id} ({obj.shape}, "
+                        f"{' x '.join(f'{100 * s:.1f}' for s in obj.size)} cm)",
+                        tuple(cfg.dims), Path(fig_dir) / f"latent_{obj.object_id}.png")
+    keys = next(iter(per_object.values())).keys()
+    mean = {k: float(np.mean([m[k] for m in per_object.values()])) for k in keys}
+    return {"mean": mean, "objects": per_object}, grids

@@ -177,3 +177,31 @@ def table1_metrics(records: pd.DataFrame, div: dict) -> dict:
             out[row.method]["trials"] = int(row.trials)
     out["gan_diversity"] = {k: v for k, v in div.items() if not isinstance(v, dict)}
     return out
+
+
+def gan_grasps(generator, images: np.ndarray, n: int, seed: int) -> np.ndarray:
+    """(N, n, 11) one-hot GAN grasps per image from z ~ U[-1,1]^latent_dim, seeded."""
+    from graspwgan.sampling import sample_grasps, types_to_one_hot
+
+    return types_to_one_hot(sample_grasps(generator, images, n_per_image=n, seed=seed))
+
+
+def evaluate_primitives(objects: list[PrimitiveObject], generator, cfg: EvaluateConfig,
+                        cam: CameraConfig, fit_cfg: FitConfig, planner_cfg, sim_cfg, hand_cfg,
+                        progress: bool = True) -> tuple[pd.DataFrame, dict]:
+    """Per-trial records of all three methods on `objects`, and GAN diversity statistics."""
+    from graspwgan.evaluation import evaluate_trials
+
+    yaws = object_yaws(len(objects), cfg.seed)
+    images = render_test_images(objects, yaws, cam)
+    gan = gan_grasps(generator, images, 1, cfg.seed)[:, 0]
+    trials = method_grasps(objects, yaws, images, gan, cam, fit_cfg, planner_cfg, progress)
+    by_id = {o.object_id: o for o in objects}
+    sim = evaluate_trials([by_id[i] for i in trials["object_id"]],
+                          np.stack(trials["grasp"].to_numpy()), trials["yaw"].to_numpy(),
+                          sim_cfg, hand_cfg, progress=progress)
+    records = pd.concat([trials.reset_index(drop=True),
+                         sim.drop(columns=["object_id", "shape"])], axis=1)
+    div = diversity(gan_grasps(generator, images, cfg.diversity_samples, cfg.seed + 1))
+    div["samples_per_object"] = cfg.diversity_samples
+    return records, div

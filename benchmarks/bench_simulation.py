@@ -1,0 +1,99 @@
+"""Simulation figures: bare mj_step rate, trials/s on 1 and 2 workers, 3,000-trial wall time,
+and planner success in simulation on the default profile's objects by shape and grasp type.
+
+    python benchmarks/bench_simulation.py [--params params.yaml] [--speed-trials 160]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import mujoco
+import numpy as np
+import pandas as pd
+
+from graspwgan.config import load_section
+from graspwgan.evaluation import evaluate_trials
+from graspwgan.grasp import make_grasp
+from graspwgan.hand import HandConfig
+from graspwgan.labels import LabelConfig
+from graspwgan.planner import PlannerConfig, plan_grasps
+from graspwgan.primitives import PrimitivesConfig, objects_from_table, sample_primitives
+from graspwgan.rotations import quat_canonical
+from graspwgan.trial import SimulationConfig, _model, _Trial
+
+TOP_K = load_section("params.yaml", "label.primitives", LabelConfig).top_k
+
+
+def step_rate(obj, grasp, hand: HandConfig, sim: SimulationConfig, steps: int = 3000) -> float:
+    """mj_step/s of the hand-and-object model with the object held (6-10 active contacts)."""
+    trial = _Trial(_model(obj, 0.0, hand), grasp, sim)
+    trial._place()
+    trial.d.ctrl[:] = trial.closed
+    mujoco.mj_step(trial.m, trial.d, nstep=300)
+    t0 = time.perf_counter()
+    mujoco.mj_step(trial.m, trial.d, nstep=steps)
+    return steps / (time.perf_counter() - t0)
+
+
+def timed(objs, grasps, sim, hand, workers) -> tuple[pd.DataFrame, float]:
+    t0 = time.perf_counter()
+    df = evaluate_trials(objs, grasps, None, sim, hand, workers=workers)
+    return df, time.perf_counter() - t0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--params", default="params.yaml")
+    ap.add_argument("--speed-trials", type=int, default=160)
+    ap.add_argument("--random-trials", type=int, default=100)
+    args = ap.parse_args()
+    hand = load_section(args.params, "hand", HandConfig)
+    sim = load_section(args.params, "simulation", SimulationConfig)
+    planner = load_section(args.params, "planner", PlannerConfig)
+    table = sample_primitives(load_section(args.params, "primitives", PrimitivesConfig))
+    objects = objects_from_table(table)
+    pairs = [(o, g) for o in objects for g in plan_grasps(o, planner, TOP_K)]
+    no_grasp = [o for o in objects if len(plan_grasps(o, planner, TOP_K)) == 0]
+    objs, grasps = [o for o, _ in pairs], np.array([g for _, g in pairs])
+
+    rate = step_rate(objs[0], grasps[0], hand, sim)
+    print(f"bare mj_step, object grasped: {rate:,.0f} steps/s/core")
+
+    n = min(args.speed_trials, len(objs))
+    one, t1 = timed(objs[:n], grasps[:n], sim, hand, 1)
+    two, t2 = timed(objs[:n], grasps[:n], sim, hand, 2)
+    assert one.equals(two), "1 and 2 workers disagree"
+    print(f"{n} trials: 1 worker {n / t1:.1f} trials/s, 2 workers {n / t2:.1f} trials/s "
+          f"(incl. process start), speedup {t1 / t2:.2f}x; records identical")
+    full, tf = timed(objs, grasps, sim, hand, 2)
+    print(f"all {len(objs)} planner trials on 2 workers: {tf:.1f} s ({len(objs) / tf:.1f}/s); "
+          f"3,000 trials extrapolated: {3000 / (len(objs) / tf):.0f} s")
+    print(f"simulated time per trial: mean {full.sim_time.mean():.2f} s "
+          f"(full length {sim.settle_time + sim.close_time + sim.lift_time + sim.hold_time:.2f})")
+
+    full["rank"] = full.groupby("object_id").cumcount()
+    print("\nplanner success in simulation (all top-K grasps), by shape and grasp type:")
+    print(full.pivot_table(index="shape", columns="grasp_type", values="success",
+                           aggfunc=["mean", "count"], margins=True).round(3).to_string())
+    top = full[full["rank"] == 0]
+    print("\ntop-1 grasp success by shape:")
+    print(top.groupby("shape").success.agg(["mean", "count"]).round(3).to_string())
+    print(f"total: top-1 {top.success.mean():.3f}, all top-K {full.success.mean():.3f}; "
+          f"objects without any planner grasp: {len(no_grasp)} of {len(objects)}")
+    print("failure reasons:", full[~full.success].reason.value_counts().to_dict())
+
+    rng = np.random.default_rng(0)
+    rand_objs = [objects[i] for i in rng.integers(len(objects), size=args.random_trials)]
+    rand = np.array([make_grasp(rng.uniform([-0.12, -0.12, 0.02], [0.12, 0.12, 0.22]),
+                                quat_canonical(rng.normal(size=4)), int(rng.integers(4)))
+                     for _ in rand_objs])
+    rdf = evaluate_trials(rand_objs, rand, None, sim, hand, workers=2)
+    print(f"random poses near the object (sanity check of the judge): "
+          f"{rdf.success.mean():.3f} success of {len(rdf)}; reasons "
+          f"{rdf.reason.value_counts().to_dict()}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,33 @@
+"""Stage prep_ycb: YCB meshes → cleaned, decomposed, resting objects and their table."""
+
+import time
+from pathlib import Path
+
+import typer
+
+from graspwgan.atomic import atomic_dir, write_parquet, write_text
+from graspwgan.config import load_section
+from graspwgan.progress import summary
+from graspwgan.ycb import PrepYcbConfig, prep_ycb
+
+app = typer.Typer(add_completion=False)
+
+
+@app.command()
+def main(params: Path = Path("params.yaml"), out: Path = Path("data/ycb/objects.parquet"),
+         meshes: Path = Path("data/ycb/meshes")) -> None:
+    cfg = load_section(params, "prep_ycb", PrepYcbConfig)
+    start = time.perf_counter()
+    with atomic_dir(meshes) as tmp:
+        objects, skipped = prep_ycb(cfg, tmp)
+        lines = ["object\treason", *(f"{n}\t{r}" for n, r in skipped)]
+        write_text("\n".join(lines) + "\n", tmp / "skipped.tsv")
+    write_parquet(objects, out)
+    seconds = time.perf_counter() - start
+    counts = objects["split"].value_counts().to_dict() if len(objects) else {}
+    summary(f"prep_ycb: {len(objects)} objects from {cfg.source} → {out} {counts}, "
+            f"{len(skipped)} skipped, {seconds:.0f} s")
+
+
+if __name__ == "__main__":
+    app()

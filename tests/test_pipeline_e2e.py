@@ -1,0 +1,122 @@
+"""End to end: the real DVC pipeline on a tiny profile, in a temporary git copy of the repo.
+
+Checks what the user relies on: `dvc repro` runs the whole DAG; a second run does nothing; a
+change of one param reruns only the stages that use it and what follows; and on a branch that
+changes a param, `dvc params diff` and `dvc metrics diff` against main show the change.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from graspwgan.paramsets import write_profile
+from graspwgan.shards import validate_shards
+from tests.conftest import PARAMS, REPO
+
+TINY = {
+    "primitives": {"n_train": 6, "n_test_per_shape": 2},
+    "augment": {"primitives": {"rotations": 2, "rows_per_shard": 10}},
+    "train": {"epochs": 1, "batch_size": 8},
+    "simulation": {"workers": 1},
+    "evaluate": {"diversity_samples": 2},
+    "latent": {"objects_per_shape": 1, "grid": 2, "render_examples": 0},
+}
+
+pytestmark = pytest.mark.slow
+
+
+def _env() -> dict[str, str]:
+    env = dict(os.environ)
+    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
+    env.update(GIT_AUTHOR_NAME="t", GIT_AUTHOR_EMAIL="t@t", GIT_COMMITTER_NAME="t",
+               GIT_COMMITTER_EMAIL="t@t", DVC_NO_ANALYTICS="1")
+    return env
+
+
+def _run(cwd: Path, *cmd: str) -> str:
+    proc = subprocess.run(cmd, cwd=cwd, env=_env(), capture_output=True, text=True)
+    assert proc.returncode == 0, f"{' '.join(cmd)} failed:\n{proc.stdout}\n{proc.stderr}"
+    return proc.stdout + proc.stderr
+
+
+def _dvc(cwd: Path, *args: str) -> str:
+    return _run(cwd, sys.executable, "-m", "dvc", *args)
+
+
+def _set(repo: Path, dotted: str, value) -> None:
+    data = yaml.safe_load((repo / "params.yaml").read_text())
+    node = data
+    *parents, leaf = dotted.split(".")
+    for p in parents:
+        node = node[p]
+    node[leaf] = value
+    (repo / "params.yaml").write_text(yaml.safe_dump(data, sort_keys=False))
+
+
+@pytest.fixture(scope="module")
+def repo(tmp_path_factory) -> Path:
+    """A git copy of the tracked (and untracked, not ignored) files, with the tiny profile."""
+    dest = tmp_path_factory.mktemp("e2e") / "repo"
+    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=REPO,
+                           capture_output=True, text=True, check=True).stdout.split()
+    for name in files:
+        src = REPO / name
+        if src.is_file():
+            (dest / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dest / name)
+    for stale in ("dvc.lock", "reports"):
+        shutil.rmtree(dest / stale, ignore_errors=True) if (dest / stale).is_dir() else \
+            (dest / stale).unlink(missing_ok=True)
+    write_profile(PARAMS, TINY, dest / "params.yaml")
+    _run(dest, "git", "init", "-q", "-b", "main")
+    _run(dest, "git", "add", "-A")
+    _run(dest, "git", "commit", "-qm", "tiny profile")
+    return dest
+
+
+def _ran(log: str) -> set[str]:
+    return {line.split("'")[1] for line in log.splitlines() if line.startswith("Running stage")}
+
+
+def test_repro_runs_the_dag_then_nothing(repo):
+    log = _dvc(repo, "repro")
+    assert {"prep_primitives", "label@primitives", "augment@primitives", "train@primitives",
+            "evaluate_primitives", "latent"} <= _ran(log)
+    assert validate_shards(repo / "data/shards/primitives") == 6 * 2 * 2
+    metrics = json.loads((repo / "reports/metrics/primitives.json").read_text())
+    assert metrics["baseline"]["trials"] == 6
+    assert (repo / "reports/table1.md").read_text().startswith("# Table 1")
+    assert list((repo / "reports/figures/latent").glob("latent_*.png"))
+    assert _ran(_dvc(repo, "repro")) == set()
+
+
+def test_rotation_change_reruns_only_augment_and_after(repo):
+    _set(repo, "augment.primitives.rotations", 3)
+    ran = _ran(_dvc(repo, "repro"))
+    assert "augment@primitives" in ran and "train@primitives" in ran
+    assert not ran & {"prep_primitives", "label@primitives"}
+    assert validate_shards(repo / "data/shards/primitives") == 6 * 2 * 3
+
+
+def test_branch_param_change_shows_in_params_and_metrics_diff(repo):
+    _run(repo, "git", "add", "-A")
+    _run(repo, "git", "commit", "-qm", "main results")
+    _run(repo, "git", "checkout", "-qb", "fewer-samples")
+    _set(repo, "evaluate.diversity_samples", 3)
+    ran = _ran(_dvc(repo, "repro"))
+    assert ran == {"evaluate_primitives"}
+    _run(repo, "git", "add", "-A")
+    _run(repo, "git", "commit", "-qm", "branch results")
+    params = json.loads(_dvc(repo, "params", "diff", "main", "--json"))
+    assert params["params.yaml"]["evaluate.diversity_samples"]["new"] == 3
+    metrics = json.loads(_dvc(repo, "metrics", "diff", "main", "--json"))
+    changed = metrics["reports/metrics/primitives.json"]
+    assert changed["gan_diversity.samples_per_object"] == {"old": 2, "new": 3, "diff": 1}

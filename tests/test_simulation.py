@@ -1,0 +1,168 @@
+"""Grasp trials and the evaluation engine: the simulator must be right before it judges."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from graspwgan.cli import app
+from graspwgan.config import load_section
+from graspwgan.evaluation import CRASH_ONCE_ENV, evaluate_trials
+from graspwgan.grasp import make_grasp
+from graspwgan.hand import HandConfig, HandIndex, compile_hand_scene
+from graspwgan.labels import LabelConfig
+from graspwgan.planner import PlannerConfig, plan_grasps
+from graspwgan.rotations import quat_canonical
+from graspwgan.scene import PrimitiveObject
+from graspwgan.trial import SimulationConfig, run_trial
+from tests.conftest import PARAMS
+
+TOP_K = load_section(PARAMS, "label.primitives", LabelConfig).top_k
+
+BOX = PrimitiveObject("box", "box", (0.05, 0.06, 0.07), 400 * 0.05 * 0.06 * 0.07, 1.0)
+
+
+@pytest.fixture(scope="module")
+def cfgs():
+    return (load_section(PARAMS, "hand", HandConfig),
+            load_section(PARAMS, "simulation", SimulationConfig),
+            load_section(PARAMS, "planner", PlannerConfig))
+
+
+@pytest.fixture(scope="module")
+def box_grasp(cfgs):
+    return plan_grasps(BOX, cfgs[2], TOP_K)[0]
+
+
+def test_palm_frame_matches_docstring(cfgs):
+    m = compile_hand_scene(BOX, cfgs[0])
+    ix = HandIndex.of(m)
+    palm = m.geom("robot0:C_palm0")
+    assert palm.bodyid[0] == ix.palm_body
+    assert palm.pos[1] - palm.size[1] == pytest.approx(-0.0111, abs=1e-3)  # surface at -y
+    assert m.body("robot0:ffknuckle").pos[2] > 0.09  # fingers along +z
+    assert m.body("robot0:ffknuckle").pos[0] > 0 > m.body("robot0:lfmetacarpal").pos[0]  # +x
+
+
+def test_planner_grasp_lifts_box(cfgs, box_grasp):
+    out = run_trial(BOX, box_grasp, cfgs[0], cfgs[1])
+    assert out.success, out
+    assert out.lift_height > cfgs[1].success_lift
+
+
+def test_same_grasp_20cm_off_is_not_lifted(cfgs, box_grasp):
+    g = box_grasp.copy()
+    g[0] += 0.20
+    out = run_trial(BOX, g, cfgs[0], cfgs[1])
+    assert (out.success, out.reason) == (False, "not_lifted")
+
+
+def test_grasp_below_table_is_start_collision(cfgs, box_grasp):
+    g = box_grasp.copy()
+    g[2] = -0.03
+    assert run_trial(BOX, g, cfgs[0], cfgs[1]).reason == "start_collision"
+
+
+@pytest.mark.parametrize("change", ["nan", "quat", "type", "far", "shape"])
+def test_invalid_grasps_are_not_simulated(cfgs, box_grasp, change):
+    g = box_grasp.copy()
+    if change == "nan":
+        g[1] = np.nan
+    elif change == "quat":
+        g[3:7] *= 1.5
+    elif change == "type":
+        g[7:] = 0.25
+    elif change == "far":
+        g[0] = 3.0
+    else:
+        g = g[:9]
+    out = run_trial(BOX, g, cfgs[0], cfgs[1])
+    assert (out.reason, out.sim_time) == ("invalid_grasp", 0.0)
+    assert out.detail
+
+
+def test_random_grasps_rarely_succeed(cfgs):
+    rng = np.random.default_rng(1)
+    wins = 0
+    for _ in range(20):
+        pos = rng.uniform([-0.12, -0.12, 0.03], [0.12, 0.12, 0.2])
+        g = make_grasp(pos, quat_canonical(rng.normal(size=4)), int(rng.integers(4)))
+        wins += run_trial(BOX, g, cfgs[0], cfgs[1]).success
+    assert wins <= 2
+
+
+def _batch(cfgs):
+    objs = [BOX, PrimitiveObject("s", "sphere", (0.07,) * 3, 400 * np.pi / 6 * 0.07**3, 1.0),
+            PrimitiveObject("c", "cylinder", (0.05, 0.05, 0.12), 400 * np.pi * 0.025**2 * 0.12,
+                            1.0)]
+    pairs = [(o, g) for o in objs for g in plan_grasps(o, cfgs[2], TOP_K)]
+    far = pairs[0][1].copy()
+    far[0] += 0.2
+    pairs += [(BOX, far)]
+    return [o for o, _ in pairs], np.array([g for _, g in pairs])
+
+
+def test_early_stop_gives_full_length_outcomes(cfgs):
+    hand, sim, _ = cfgs
+    objs, grasps = _batch(cfgs)
+    full = dataclasses.replace(sim, early_stop=False)
+    for o, g in zip(objs, grasps, strict=True):
+        a, b = run_trial(o, g, hand, sim), run_trial(o, g, hand, full)
+        assert (a.success, a.reason) == (b.success, b.reason)
+
+
+def test_one_and_two_workers_identical_and_crash_retried(cfgs, tmp_path, monkeypatch):
+    hand, sim, _ = cfgs
+    sim = dataclasses.replace(sim, chunk_size=2)
+    objs, grasps = _batch(cfgs)
+    yaws = np.linspace(0, 1, len(objs))
+    one = evaluate_trials(objs, grasps, yaws, sim, hand, workers=1)
+    monkeypatch.setenv(CRASH_ONCE_ENV, str(tmp_path / "crashed"))
+    two = evaluate_trials(objs, grasps, yaws, sim, hand, workers=2)
+    assert (tmp_path / "crashed").exists()  # a worker really died and its chunk was rerun
+    assert one.equals(two)
+    assert list(one["trial"]) == list(range(len(objs)))
+
+
+def test_cli_simulate_prints_outcome():
+    res = CliRunner().invoke(app, ["simulate", "--shape", "box", "--size", "0.05", "0.06", "0.07",
+                                   "--planner-rank", "0"])
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.output)
+    assert out["success"] is True and out["reason"] is None
+
+
+def test_diverging_simulation_is_unstable_not_a_crash(cfgs, box_grasp, monkeypatch):
+    import graspwgan.trial as trial
+
+    real_step = trial.mujoco.mj_step
+
+    def diverge(m, d, nstep=1):
+        real_step(m, d, nstep=nstep)
+        if d.time > 0.3:
+            d.qvel[0] = np.nan
+
+    monkeypatch.setattr(trial.mujoco, "mj_step", diverge)
+    out = run_trial(BOX, box_grasp, cfgs[0], cfgs[1])
+    assert (out.success, out.reason) == (False, "unstable")
+    assert "non-finite" in out.detail
+
+
+def test_render_key_moments(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    png = tmp_path / "trial.png"
+    cmd = [sys.executable, "-m", "graspwgan.cli", "simulate", "--size", "0.05", "0.06", "0.07",
+           "--planner-rank", "0", "--params", str(PARAMS), "--render", str(png)]
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=120,
+                         env={**os.environ, "MUJOCO_GL": "egl"})
+    if res.returncode != 0 and "MUJOCO_GL" in res.stderr + res.stdout:
+        pytest.skip("no EGL on this machine: " + res.stderr[-200:])
+    assert res.returncode == 0, res.stderr
+    assert png.stat().st_size > 10_000
