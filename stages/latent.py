@@ -1,6 +1,9 @@
 """Stage latent: latent-grid maps of grasps (paper Fig. 3), simulated and measured."""
 
+import os
 from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # trial pictures; read when MuJoCo is first imported
 
 import typer
 

@@ -28,6 +28,7 @@ TINY = {
     "simulation": {"workers": 1},
     "evaluate": {"diversity_samples": 2},
     "latent": {"objects_per_shape": 1, "grid": 2, "render_examples": 0},
+    "prep_ycb": {"max_objects": 2, "names": ["007_tuna_fish_can", "018_plum"]},
 }
 
 pytestmark = pytest.mark.slow

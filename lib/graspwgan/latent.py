@@ -108,10 +108,11 @@ def plot_latent_map(grasps: np.ndarray, success: np.ndarray, axis: np.ndarray, t
     app = approach_directions(grasps)
     panels = [
         ("grasp type", grasp_type_index(grasps), ListedColormap(
-            ["#1b9e77", "#d95f02", "#7570b3", "#e7298a"]), (0, len(GRASP_TYPES) - 1)),
+            ["#1b9e77", "#d95f02", "#7570b3", "#e7298a"]), (-0.5, len(GRASP_TYPES) - 0.5)),
         ("approach azimuth (deg)", np.degrees(np.arctan2(app[:, 1], app[:, 0])), "twilight",
          (-180, 180)),
-        ("approach elevation (deg)", np.degrees(np.arcsin(np.clip(-app[:, 2], -1, 1))),
+        ("approach angle below horizontal (deg)",
+         np.degrees(np.arcsin(np.clip(-app[:, 2], -1, 1))),
          "viridis", (-90, 90)),
         ("lift success", success.astype(float), ListedColormap(["#bbbbbb", "#2ca02c"]), (0, 1)),
     ]
@@ -171,6 +172,41 @@ def latent_study(objects: list, generator, cfg: LatentConfig, cam, sim_cfg, hand
         plot_latent_map(grasps[k], success[k], axis, f"{obj.object_id} ({obj.shape}, "
                         f"{' x '.join(f'{100 * s:.1f}' for s in obj.size)} cm)",
                         tuple(cfg.dims), Path(fig_dir) / f"latent_{obj.object_id}.png")
-    keys = next(iter(per_object.values())).keys()
+        per_object[obj.object_id]["rendered"] = render_examples(
+            obj, grasps[k], cfg.render_examples, hand_cfg, sim_cfg,
+            Path(fig_dir) / f"latent_{obj.object_id}")
+    keys = [k for k in next(iter(per_object.values())) if k != "rendered"]
     mean = {k: float(np.mean([m[k] for m in per_object.values()])) for k in keys}
     return {"mean": mean, "objects": per_object}, grids
+
+
+def example_cells(grasps: np.ndarray, k: int) -> list[int]:
+    """Up to `k` grid cells to picture: the first cell of each grasp type, then evenly spaced."""
+    types = grasp_type_index(grasps)
+    cells = [int(np.argmax(types == t)) for t in np.unique(types)][:k]
+    for c in np.linspace(0, len(grasps) - 1, k).astype(int):
+        if len(cells) >= k:
+            break
+        if int(c) not in cells:
+            cells.append(int(c))
+    return sorted(cells)
+
+
+def render_examples(obj, grasps: np.ndarray, k: int, hand_cfg, sim_cfg, stem) -> int:
+    """Pictures of the trials of a few grid grasps (`<stem>_cell<i>.png`); how many were made.
+
+    Without an OpenGL backend the pictures are skipped with a warning naming the packages to
+    install: they illustrate the maps, the numbers do not depend on them.
+    """
+    from graspwgan.progress import console
+    from graspwgan.render import RenderUnavailableError, render_trial
+
+    made = 0
+    for cell in example_cells(grasps, k) if k else []:
+        try:
+            render_trial(obj, grasps[cell], hand_cfg, sim_cfg, f"{stem}_cell{cell:03d}.png")
+            made += 1
+        except RenderUnavailableError as exc:
+            console.print(f"[yellow]latent: no trial pictures: {exc}")
+            break
+    return made

@@ -14,6 +14,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from graspwgan.atomic import atomic_file
 from graspwgan.grasp import grasp_type_index
 from graspwgan.hand import HandConfig
 from graspwgan.scene import PrimitiveObject
@@ -81,7 +82,7 @@ def render_trial(obj: PrimitiveObject, grasp: np.ndarray, hand_cfg: HandConfig,
     fig.suptitle(f"{obj.shape} {np.round(obj.size, 3).tolist()}, type "
                  f"{int(grasp_type_index(grasp))}: {verdict}", fontsize=9)
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100, bbox_inches="tight")
+    with atomic_file(path) as tmp:
+        fig.savefig(tmp, dpi=100, bbox_inches="tight", format="png")
     plt.close(fig)
     return [path]
