@@ -25,50 +25,83 @@ stages:
       - data/ycb/objects.parquet
       - data/ycb/meshes
 
+  # label@primitives / label@ycb. DVC's foreach cannot interpolate a list, so each item names
+  # its own inputs in fixed slots (d0..d5, p0..p3; a repeated param is recorded once).
   label:
-    foreach: [primitives]
+    foreach:
+      primitives:
+        d0: lib/graspwgan/planner.py
+        d1: lib/graspwgan/trial.py
+        d2: lib/graspwgan/hand.py
+        d3: lib/graspwgan/postures.py
+        d4: lib/graspwgan/evaluation.py
+        d5: data/primitives/objects.parquet
+        p0: label.primitives
+        p1: planner
+        p2: simulation
+        p3: hand
+      ycb:
+        d0: lib/graspwgan/ycb_labels.py
+        d1: lib/graspwgan/ycb_ranker.py
+        d2: lib/graspwgan/ranker.py
+        d3: models/ranker.pt
+        d4: data/ycb/candidates.parquet
+        d5: data/ycb/images.npz
+        p0: label.ycb
+        p1: label.ycb
+        p2: label.ycb
+        p3: label.ycb
     do:
-      cmd: python -m stages.label --dataset ${item}
+      cmd: python -m stages.label --dataset ${key}
       deps:
         - stages/label.py
         - lib/graspwgan/labels.py
-        - lib/graspwgan/planner.py
-        - lib/graspwgan/trial.py
-        - lib/graspwgan/hand.py
-        - lib/graspwgan/postures.py
-        - lib/graspwgan/evaluation.py
-        - data/${item}/objects.parquet
+        - ${item.d0}
+        - ${item.d1}
+        - ${item.d2}
+        - ${item.d3}
+        - ${item.d4}
+        - ${item.d5}
       params:
-        - label.${item}
-        - planner
-        - simulation
-        - hand
+        - ${item.p0}
+        - ${item.p1}
+        - ${item.p2}
+        - ${item.p3}
       outs:
-        - data/labels/${item}.parquet
+        - data/labels/${key}.parquet
       metrics:
-        - reports/metrics/labels_${item}.json:
+        - reports/metrics/labels_${key}.json:
             cache: false
 
   augment:
-    foreach: [primitives]
+    foreach:                   # per-item loader slots, as for label
+      primitives:
+        d0: lib/graspwgan/primitives.py
+        d1: lib/graspwgan/primitives.py
+      ycb:
+        d0: lib/graspwgan/ycb.py
+        d1: data/ycb/meshes
     do:
-      cmd: python -m stages.augment --dataset ${item}
+      cmd: python -m stages.augment --dataset ${key}
       deps:
         - stages/augment.py
         - lib/graspwgan/augment.py
+        - lib/graspwgan/datasets.py
         - lib/graspwgan/depth.py
         - lib/graspwgan/scene.py
         - lib/graspwgan/shards.py
-        - data/${item}/objects.parquet
-        - data/labels/${item}.parquet
+        - ${item.d0}
+        - ${item.d1}
+        - data/${key}/objects.parquet
+        - data/labels/${key}.parquet
       params:
         - camera
-        - augment.${item}
+        - augment.${key}
       outs:
-        - data/shards/${item}
+        - data/shards/${key}
 
   train:
-    foreach: [primitives]
+    foreach: [primitives, ycb]
     do:
       cmd: python -m stages.train --dataset ${item}
       deps:
@@ -96,6 +129,89 @@ stages:
         - reports/train/${item}/plots/metrics:
             x: step
             cache: false
+
+  sample_ycb:
+    cmd: python -m stages.sample_ycb
+    deps:
+      - stages/sample_ycb.py
+      - lib/graspwgan/ycb_candidates.py
+      - lib/graspwgan/gpd.py
+      - lib/graspwgan/planner.py
+      - lib/graspwgan/depth.py
+      - lib/graspwgan/scene.py
+      - lib/graspwgan/trial.py
+      - lib/graspwgan/hand.py
+      - lib/graspwgan/postures.py
+      - lib/graspwgan/evaluation.py
+      - data/ycb/objects.parquet
+      - data/ycb/meshes
+    params:
+      - sample_ycb
+      - camera
+      - gpd
+      - simulation
+      - hand
+    outs:
+      - data/ycb/candidates.parquet
+      - data/ycb/images.npz
+
+  train_ranker:
+    cmd: python -m stages.train_ranker
+    deps:
+      - stages/train_ranker.py
+      - lib/graspwgan/ranker.py
+      - lib/graspwgan/ycb_ranker.py
+      - lib/graspwgan/ycb_candidates.py
+      - data/ycb/candidates.parquet
+      - data/ycb/images.npz
+    params:
+      - ranker
+      - camera.near
+      - camera.far
+    outs:
+      - models/ranker.pt
+    metrics:
+      - reports/metrics/ranker.json:
+          cache: false
+
+  evaluate_ycb:
+    cmd: python -m stages.evaluate_ycb
+    deps:
+      - stages/evaluate_ycb.py
+      - lib/graspwgan/ycb_eval.py
+      - lib/graspwgan/ycb_candidates.py
+      - lib/graspwgan/ranker.py
+      - lib/graspwgan/report.py
+      - lib/graspwgan/gpd.py
+      - lib/graspwgan/planner.py
+      - lib/graspwgan/trial.py
+      - lib/graspwgan/hand.py
+      - lib/graspwgan/postures.py
+      - lib/graspwgan/evaluation.py
+      - lib/graspwgan/sampling.py
+      - lib/graspwgan/depth.py
+      - lib/graspwgan/scene.py
+      - lib/graspwgan/ycb.py
+      - data/ycb/objects.parquet
+      - data/ycb/meshes
+      - models/ycb/generator.pt
+      - models/ranker.pt
+    params:
+      - evaluate_ycb
+      - camera
+      - gpd
+      - simulation
+      - hand
+    outs:
+      - data/evaluation/ycb_trials.parquet
+      - data/evaluation/ycb_scenes.parquet
+      - reports/ycb.md:
+          cache: false
+      - reports/ycb.csv:
+          cache: false
+    metrics:
+      - reports/metrics/ycb.json:
+          cache: false
 
   evaluate_primitives:
     cmd: python -m stages.evaluate_primitives

@@ -25,11 +25,17 @@ augment:               # stage augment@<dataset>
   primitives:
     rotations: 16      # paper: 16, uniform over [-pi, pi)
     rows_per_shard: 20000
+  ycb:
+    rotations: 8       # paper: 8
+    rows_per_shard: 20000
 
 label:                 # stage label@<dataset>
   primitives:
     top_k: 2           # paper: the 2 best-ranked planner grasps per object
     sim_filter: true   # keep only candidates that lift the object in simulation (in rank order)
+  ycb:
+    top_k: 5           # the ranker's best 5 per training object (paper: GPD pipeline's top grasps)
+    sim_filter: true   # only among candidates that lifted in sample_ycb's simulation
 
 fitting:               # superquadric fit from the depth image ("Baseline with fitting")
   table_margin: 0.004  # m: back-projected points below this height are the table
@@ -184,3 +190,28 @@ gpd:                   # GPD-style candidate sampler (graspwgan.gpd), after ten 
   shadow_table_clearance: 0.0  # m; lowest pre-grasp Shadow hand point allowed (geom boxes)
   profile_timestep: 0.002  # as planner.profile_timestep
   profile_time: 0.6        # as planner.profile_time
+
+sample_ycb:            # stage sample_ycb (graspwgan.ycb_candidates): simulated GPD candidates
+  seed: 0              # per-object streams (seed, object id): independent of order and workers
+  candidates_per_object: 40  # seeded uniform subset of the sampler's candidates; ~16% lift
+  image_rotations: 8   # depth images per object at yaws 2*pi*k/n (k = 0: the candidates' yaw)
+
+ranker:                # stage train_ranker (graspwgan.ranker): P(success | depth, grasp)
+  seed: 0
+  conv_channels: [16, 32]  # stride-2 3x3 convs on the 32x32 depth image
+  depth_features: 32
+  grasp_hidden: 32     # layer on (position, rotation matrix, type)
+  hidden: [64, 64]
+  epochs: 30           # over every train candidate x image yaw
+  batch_size: 64
+  lr: 1.0e-3           # Adam
+  weight_decay: 1.0e-4
+  threshold: 0.5       # P(success) at or above: predicted success (precision/recall)
+  position_center: [0.0, 0.0, 0.1]  # m
+  position_scale: 0.15               # m
+
+evaluate_ycb:          # stage evaluate_ycb (graspwgan.ycb_eval): best of 5 on the test objects
+  seed: 0              # scene yaws, GAN latents, fresh GPD candidates
+  yaws_per_object: 8   # scenes per test object, each at a seeded yaw (3 test objects by default)
+  grasps: 5            # best of this many (paper: 5)
+  timing_repeats: 5    # median of this many timed runs of each method

@@ -1,11 +1,12 @@
 """Figures of the YCB path (issue 6): prep time per object, GPD sampling time per object.
 
 Prints: seconds per object for prep_ycb (clean + CoACD + rest pose; with a cold and a warm
-decomposition cache), and seconds to produce 5 grasps for one object by the sampling part of
-sample-and-rank (GPD candidates, Shadow transform, table check; the ranker is timed once it
-exists).
+decomposition cache), seconds to produce 5 grasps for one object by the sampling part of
+sample-and-rank (GPD candidates, Shadow transform, table check), and, when the pipeline's
+models exist (models/ycb/generator.pt, models/ranker.pt), the time to produce 5 grasps for each
+YCB test object: GAN vs sample-and-rank (`graspwgan.ycb_eval.time_methods`; goal GAN >= 20x).
 
-    python benchmarks/bench_ycb.py [--objects 4] [--names 025_mug,011_banana]
+    python benchmarks/bench_ycb.py [--objects 4] [--names 025_mug,011_banana] [--prep/--no-prep]
 """
 
 from __future__ import annotations
@@ -26,10 +27,44 @@ from graspwgan.ycb import PrepYcbConfig, objects_from_table, prep_ycb
 PARAMS = Path(__file__).resolve().parents[1] / "params.yaml"
 
 
-def main(objects: int = 4, names: str = "") -> None:
-    cfg = load_section(PARAMS, "prep_ycb", PrepYcbConfig)
+def main(objects: int = 4, names: str = "", prep: bool = True) -> None:
     cam = load_section(PARAMS, "camera", CameraConfig)
     gpd = load_section(PARAMS, "gpd", GpdConfig)
+    if prep:
+        bench_prep_and_gpd(objects, names, cam, gpd)
+    bench_gan_vs_sample_and_rank(cam, gpd)
+
+
+def bench_gan_vs_sample_and_rank(cam: CameraConfig, gpd: GpdConfig) -> None:
+    """5 grasps per test object from the pipeline's own models and objects, both methods."""
+    import pandas as pd
+
+    from graspwgan.ranker import load_ranker
+    from graspwgan.sampling import load_generator
+    from graspwgan.ycb_eval import EvaluateYcbConfig, time_methods
+
+    root = PARAMS.parent
+    needed = [root / "models/ycb/generator.pt", root / "models/ranker.pt",
+              root / "data/ycb/objects.parquet"]
+    if not all(p.is_file() for p in needed):
+        print("GAN vs sample-and-rank: skipped (run `dvc repro evaluate_ycb` first)")
+        return
+    cfg = load_section(PARAMS, "evaluate_ycb", EvaluateYcbConfig)
+    generator, _ = load_generator(needed[0])
+    ranker = load_ranker(needed[1])
+    table = pd.read_parquet(needed[2])
+    for obj in objects_from_table(table[table["split"] == "test"], root / "data/ycb/meshes"):
+        t = time_methods(obj, generator, ranker, cfg, cam, gpd)
+        print(f"5 grasps {obj.object_id}: GAN {1000 * t['gan_s']:.1f} ms, sample-and-rank "
+              f"{1000 * t['sample_and_rank_s']:.0f} ms ({t['speedup']:.0f}x); given the depth "
+              f"images: {1000 * t['gan_given_images_s']:.2f} ms vs "
+              f"{1000 * t['sample_and_rank_given_images_s']:.0f} ms "
+              f"({t['speedup_given_images']:.0f}x)")
+
+
+def bench_prep_and_gpd(objects: int, names: str, cam: CameraConfig, gpd: GpdConfig) -> None:
+    """prep_ycb per object (cold and warm decomposition cache) and GPD sampling time."""
+    cfg = load_section(PARAMS, "prep_ycb", PrepYcbConfig)
     with tempfile.TemporaryDirectory() as tmp:
         cfg = dataclasses.replace(cfg, max_objects=objects, cache_dir=f"{tmp}/cache",
                                   names=tuple(n for n in names.split(",") if n))

@@ -7,8 +7,8 @@ import typer
 from graspwgan.atomic import read_parquet
 from graspwgan.augment import AugmentConfig, augment_objects
 from graspwgan.config import load_section
+from graspwgan.datasets import load_objects
 from graspwgan.depth import CameraConfig
-from graspwgan.primitives import objects_from_table
 from graspwgan.progress import summary
 from graspwgan.shards import write_shards
 
@@ -21,7 +21,7 @@ def main(dataset: str = "primitives", params: Path = Path("params.yaml")) -> Non
     cam = load_section(params, "camera", CameraConfig)
     objects = read_parquet(f"data/{dataset}/objects.parquet", f"{dataset} objects table")
     labels = read_parquet(f"data/labels/{dataset}.parquet", f"{dataset} grasp labels")
-    train = objects_from_table(objects[objects["split"] == "train"])
+    train = load_objects(dataset, objects[objects["split"] == "train"])
     rows = augment_objects(train, labels, cam, cfg, dataset)
     out = Path(f"data/shards/{dataset}")
     paths = write_shards(rows, out, cfg.rows_per_shard)

@@ -23,12 +23,16 @@ from tests.conftest import PARAMS, REPO
 
 TINY = {
     "primitives": {"n_train": 6, "n_test_per_shape": 2},
-    "augment": {"primitives": {"rotations": 2, "rows_per_shard": 10}},
+    "augment": {"primitives": {"rotations": 2, "rows_per_shard": 10},
+                "ycb": {"rotations": 2, "rows_per_shard": 10}},
     "train": {"epochs": 1, "batch_size": 8},
     "simulation": {"workers": 1},
     "evaluate": {"diversity_samples": 2},
     "latent": {"objects_per_shape": 1, "grid": 2, "render_examples": 0},
     "prep_ycb": {"max_objects": 2, "names": ["007_tuna_fish_can", "018_plum"]},
+    "sample_ycb": {"candidates_per_object": 6, "image_rotations": 2},
+    "ranker": {"epochs": 2},
+    "evaluate_ycb": {"yaws_per_object": 1, "timing_repeats": 1},
 }
 
 pytestmark = pytest.mark.slow
@@ -90,7 +94,8 @@ def _ran(log: str) -> set[str]:
 def test_repro_runs_the_dag_then_nothing(repo):
     log = _dvc(repo, "repro")
     assert {"prep_primitives", "label@primitives", "augment@primitives", "train@primitives",
-            "evaluate_primitives", "latent"} <= _ran(log)
+            "evaluate_primitives", "latent", "prep_ycb", "sample_ycb", "train_ranker",
+            "label@ycb", "augment@ycb", "train@ycb", "evaluate_ycb"} <= _ran(log)
     assert validate_shards(repo / "data/shards/primitives") == 6 * 2 * 2
     metrics = json.loads((repo / "reports/metrics/primitives.json").read_text())
     assert metrics["baseline"]["trials"] == 6
