@@ -8,3 +8,4 @@ augment:
     rotations: 16
 train:
   epochs: 500
+  lr: 1.0e-4

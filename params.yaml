@@ -3,7 +3,7 @@
 
 primitives:            # stage prep_primitives
   seed: 0
-  n_train: 150         # paper: 6608
+  n_train: 600         # paper: 6608
   n_test_per_shape: 50 # paper: 1000
   box_edge: [0.03, 0.12]          # m, each edge drawn independently
   cylinder_diameter: [0.03, 0.10] # m
@@ -80,13 +80,16 @@ model:                 # generator and critic (graspwgan.networks), after the pa
   generator_hidden: [128, 128]  # MLP on [z, depth features], batch norm + leaky ReLU
   critic_hidden: [128, 128]     # MLP on [grasp, depth features], leaky ReLU, no batch norm
   leaky_slope: 0.2
-  position_center: [0.0, 0.0, 0.12]      # m; network position = (p - center) / half_extent
-  position_half_extent: [0.25, 0.25, 0.25]  # m; generator position = tanh(.) in these units
+  grasp_point: [0.02, -0.07, 0.085]  # m, palm frame: between the closing fingertips; the
+                                     # networks place this point, not the palm origin
+  position_center: [0.0, 0.0, 0.08]  # m; network position = (grasp point - center) / half_extent
+  position_half_extent: [0.15, 0.15, 0.15]  # m; generator position = tanh(.) in these units
 
 train:                 # stage train@<dataset> (graspwgan.wgan): conditional WGAN-GP
-  epochs: 40           # ~2 s/epoch on 2 CPU cores for ~10k rows; paper: 500
+  epochs: 100          # ~5 min on 2 CPU cores for the default 600 objects; paper: 500
   batch_size: 128      # paper-scale runs: same
-  lr: 1.0e-4           # Adam, generator and critic
+  lr: 2.0e-4           # Adam, generator and critic (paper/Gulrajani: 1e-4; 2e-4 was the best
+                       # of 1e-4..1e-3 within the default profile's CPU budget, docs/gan.md)
   beta1: 0.5
   beta2: 0.9
   n_critic: 5          # critic steps per generator step; each critic step reads one batch

@@ -18,7 +18,7 @@ def test_counts_splits_and_disjointness():
     test = df[df.split == "test"]
     assert test.groupby("shape").size().to_dict() == {"box": 7, "cylinder": 7, "sphere": 7}
     keys = df[["shape", "size_x", "size_y", "size_z"]].apply(tuple, axis=1)
-    assert keys.is_unique
+    assert keys.is_unique  # train and test disjoint, no repeats
     assert df.object_id.is_unique
 
 
@@ -43,3 +43,16 @@ def test_mass_from_density():
     assert np.isclose(sphere.mass, cfg.density * np.pi / 6 * sphere.size_x**3)
     objs = objects_from_table(df)
     assert objs[0].rest_height == df.iloc[0].size_z / 2
+
+
+def test_test_split_does_not_depend_on_n_train():
+    small = sample_primitives(_cfg(n_train=10, n_test_per_shape=5))
+    large = sample_primitives(_cfg(n_train=400, n_test_per_shape=5))
+    cols = ["object_id", "shape", "size_x", "size_y", "size_z"]
+    assert small[small.split == "test"][cols].reset_index(drop=True).equals(
+        large[large.split == "test"][cols].reset_index(drop=True))
+
+
+def test_paper_scale_sizes_sample_quickly():
+    df = sample_primitives(_cfg(n_train=6608, n_test_per_shape=1000))
+    assert len(df) == 6608 + 3000 and df.object_id.is_unique

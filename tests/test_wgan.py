@@ -28,7 +28,8 @@ from graspwgan.wgan import TrainConfig, gradient_penalty, save_model, train
 DEPTH = DepthRange(0.05, 1.0)
 MODEL = ModelConfig(latent_dim=2, conv_channels=(4, 8), depth_features=16,
                     generator_hidden=(32, 32), critic_hidden=(32, 32), leaky_slope=0.2,
-                    position_center=(0.0, 0.0, 0.12), position_half_extent=(0.25, 0.25, 0.25))
+                    position_center=(0.0, 0.0, 0.12), position_half_extent=(0.25, 0.25, 0.25),
+                    grasp_point=(0.02, -0.07, 0.085))
 TRAIN = TrainConfig(epochs=1, batch_size=32, lr=1e-4, beta1=0.5, beta2=0.9, n_critic=5,
                     gp_lambda=10.0, seed=0, device="cpu", checkpoint_every=1,
                     max_rows_in_memory=10_000)
@@ -209,3 +210,20 @@ def test_wrong_column_type_is_named(tmp_path: Path) -> None:
     pq.write_table(table, out / "train-00000.parquet")
     with pytest.raises(ShardDataError, match="'depth' is fixed_size_list"):
         ShardDataset(out, 1, 0, 100)
+
+
+def test_network_space_round_trip_and_grasp_point():
+    from graspwgan.networks import from_network_space, to_network_space
+    from graspwgan.rotations import quat_canonical, rotate_vec
+
+    rng = np.random.default_rng(3)
+    g = np.zeros((16, 11))
+    g[:, :3] = rng.normal(scale=0.1, size=(16, 3))
+    g[:, 3:7] = quat_canonical(rng.normal(size=(16, 4)))
+    g[np.arange(16), 7 + rng.integers(0, 4, 16)] = 1.0
+    net = to_network_space(torch.tensor(g), MODEL).numpy()
+    point = g[:, :3] + rotate_vec(g[:, 3:7], MODEL.grasp_point)
+    expected = (point - MODEL.position_center) / MODEL.position_half_extent
+    np.testing.assert_allclose(net[:, :3], expected, atol=1e-12)
+    back = from_network_space(torch.tensor(net), MODEL).numpy()
+    np.testing.assert_allclose(back, g, atol=1e-12)

@@ -119,21 +119,24 @@ class _progress:
     def __enter__(self):
         if not self.enabled:
             return lambda n: None
-        from rich.progress import (
-            BarColumn,
-            MofNCompleteColumn,
-            Progress,
-            TextColumn,
-            TimeElapsedColumn,
-            TimeRemainingColumn,
-        )
+        from graspwgan.progress import make_progress
 
-        self.bar = Progress(TextColumn("grasp trials"), BarColumn(), MofNCompleteColumn(),
-                            TimeElapsedColumn(), TimeRemainingColumn())
+        self.bar = make_progress()
         self.bar.start()
-        task = self.bar.add_task("trials", total=self.total)
+        task = self.bar.add_task("grasp trials", total=self.total)
         return lambda n: self.bar.advance(task, n)
 
     def __exit__(self, *exc) -> None:
         if self.enabled:
             self.bar.stop()
+
+
+def simulate_table(table: pd.DataFrame, objects: Sequence[SceneObject], cfg: SimulationConfig,
+                   hand_cfg: HandConfig, progress: bool = False) -> pd.DataFrame:
+    """`table` (columns object_id, grasp, yaw) joined with the simulated record of each row."""
+    by_id = {o.object_id: o for o in objects}
+    sim = evaluate_trials([by_id[i] for i in table["object_id"]],
+                          np.stack(table["grasp"].to_numpy()), table["yaw"].to_numpy(),
+                          cfg, hand_cfg, progress=progress)
+    return pd.concat([table.reset_index(drop=True), sim.drop(columns=["object_id", "shape"])],
+                     axis=1)

@@ -7,6 +7,7 @@ score (the labeller's own ranking score), source (the labeller's name).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -113,3 +114,27 @@ def filter_stats(trials: pd.DataFrame, kept: pd.DataFrame, n_objects: int) -> di
         "objects": n_objects, "objects_without_grasp": n_objects - kept["object_id"].nunique(),
         "by_shape": rates(trials["shape"]), "by_grasp_type": rates(names),
     }
+
+
+def primitive_labels(cfg: LabelConfig, params: Path) -> tuple[pd.DataFrame, dict]:
+    """label@primitives: planner candidates of the training objects, best `top_k` kept
+    (only those that lift in simulation, with `sim_filter`); and the filter's statistics."""
+    from graspwgan.atomic import read_parquet
+    from graspwgan.config import load_section
+    from graspwgan.hand import HandConfig
+    from graspwgan.planner import PlannerConfig
+    from graspwgan.primitives import objects_from_table
+    from graspwgan.trial import SimulationConfig
+
+    planner_cfg = load_section(params, "planner", PlannerConfig)
+    sim_cfg = load_section(params, "simulation", SimulationConfig)
+    hand_cfg = load_section(params, "hand", HandConfig)
+    objects = read_parquet("data/primitives/objects.parquet", "primitives objects table")
+    train = objects_from_table(objects[objects["split"] == "train"])
+    candidates = planner_labels(train, planner_cfg)
+    stats: dict = {"sim_filter": cfg.sim_filter, "objects": len(train)}
+    if not cfg.sim_filter:
+        return keep_top_k(candidates, cfg.top_k), stats
+    labels, trials = filter_by_simulation(train, candidates, cfg.top_k, sim_cfg, hand_cfg)
+    stats.update(filter_stats(trials, labels, len(train)))
+    return labels, stats

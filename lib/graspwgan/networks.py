@@ -2,10 +2,16 @@
 
 Both networks take the raw depth image in metres and normalise it themselves
 (`normalise_depth`), so a saved generator needs only its file to be used. Both work in the
-*network space* of grasps (`to_network_space`): the position is expressed relative to a
-workspace centre in units of its half-extent, so that one centimetre of position error weighs
-comparably to a few degrees of rotation under the critic's 1-Lipschitz constraint (in metres a
-1-Lipschitz critic could barely tell grasps 1 cm apart). Quaternion and type are unchanged.
+*network space* of grasps (`to_network_space`):
+
+- the position is that of a fixed point in the palm frame (`model.grasp_point`, between the
+  closing fingertips) rather than the palm origin. The palm origin sits ~12 cm behind where the
+  fingers meet, so in world coordinates every orientation error would also move the position;
+  the grasp point sits on the object whatever the approach, which decouples the two;
+- it is expressed relative to a workspace centre in units of its half-extent, so that one
+  centimetre of position error weighs comparably to a few degrees of rotation under the
+  critic's 1-Lipschitz constraint (in metres a 1-Lipschitz critic could barely tell grasps 1 cm
+  apart). Quaternion and type are unchanged. The map is exactly invertible.
 
 Generator: (z ~ U[-1,1]^latent_dim, depth) → [p (tanh, network space), unit q with qw >= 0,
 softmax over the four types]; leaky ReLU; batch norm. Critic: (grasp, depth) → score; leaky
@@ -41,6 +47,7 @@ class ModelConfig:
     leaky_slope: float = field(metadata=bounded(ge=0, lt=1))
     position_center: tuple[float, ...] = field(metadata=bounded(length=3))
     position_half_extent: tuple[float, ...] = field(metadata=bounded(gt=0, length=3))
+    grasp_point: tuple[float, ...] = field(metadata=bounded(length=3))
 
     def __post_init__(self) -> None:
         if len(self.conv_channels) > 5:
@@ -72,21 +79,34 @@ def normalise_depth(depth: torch.Tensor, rng: DepthRange) -> torch.Tensor:
 
 
 def to_network_space(grasps: torch.Tensor, cfg: ModelConfig) -> torch.Tensor:
-    """Grasps in metres → the space the networks see (position centred and scaled)."""
-    centre, half = _position_affine(grasps, cfg)
-    return torch.cat([(grasps[:, :3] - centre) / half, grasps[:, 3:]], dim=1)
+    """Grasps in metres → the space the networks see (grasp point, centred and scaled)."""
+    centre, half, point = _position_affine(grasps, cfg)
+    grasp_point = grasps[:, :3] + rotate(grasps[:, 3:7], point)
+    return torch.cat([(grasp_point - centre) / half, grasps[:, 3:]], dim=1)
 
 
 def from_network_space(grasps: torch.Tensor, cfg: ModelConfig) -> torch.Tensor:
-    """Inverse of `to_network_space`: positions back to metres."""
-    centre, half = _position_affine(grasps, cfg)
-    return torch.cat([grasps[:, :3] * half + centre, grasps[:, 3:]], dim=1)
+    """Inverse of `to_network_space`: the palm origin back in metres."""
+    centre, half, point = _position_affine(grasps, cfg)
+    palm = grasps[:, :3] * half + centre - rotate(grasps[:, 3:7], point)
+    return torch.cat([palm, grasps[:, 3:]], dim=1)
 
 
-def _position_affine(like: torch.Tensor, cfg: ModelConfig) -> tuple[torch.Tensor, torch.Tensor]:
-    centre = torch.tensor(cfg.position_center, dtype=like.dtype, device=like.device)
-    half = torch.tensor(cfg.position_half_extent, dtype=like.dtype, device=like.device)
-    return centre, half
+def rotate(quat: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
+    """Rotate vector(s) v by unit quaternions (N, 4) in (w, x, y, z) order."""
+    w, xyz = quat[:, :1], quat[:, 1:]
+    v = v.expand_as(xyz)
+    t = 2.0 * torch.linalg.cross(xyz, v, dim=1)
+    return v + w * t + torch.linalg.cross(xyz, t, dim=1)
+
+
+def _position_affine(like: torch.Tensor, cfg: ModelConfig
+                     ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    def tensor(values: tuple[float, ...]) -> torch.Tensor:
+        return torch.tensor(values, dtype=like.dtype, device=like.device)
+
+    return (tensor(cfg.position_center), tensor(cfg.position_half_extent),
+            tensor(cfg.grasp_point).unsqueeze(0))
 
 
 class DepthEncoder(nn.Module):

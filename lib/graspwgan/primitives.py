@@ -60,12 +60,10 @@ def _draw(rng: np.random.Generator, shapes: list[str], split: str, cfg: Primitiv
           taken: set[tuple]) -> list[dict]:
     rows = []
     for shape in shapes:
-        while True:
-            size = np.round(_sample_size(rng, shape, cfg), 4)
-            key = (shape, *size.tolist())
-            if key not in taken:
-                taken.add(key)
-                break
+        size = _sample_size(rng, shape, cfg)
+        while (shape, *size.tolist()) in taken:  # exact repeats are vanishingly rare
+            size = _sample_size(rng, shape, cfg)
+        taken.add((shape, *size.tolist()))
         rows.append({
             "object_id": f"{split}-{shape}-{len(rows):05d}",
             "shape": shape,
@@ -78,15 +76,19 @@ def _draw(rng: np.random.Generator, shapes: list[str], split: str, cfg: Primitiv
 
 
 def sample_primitives(cfg: PrimitivesConfig) -> pd.DataFrame:
-    """The objects table: `n_train` training objects (shapes in turn) and a disjoint test set."""
+    """The objects table: `n_train` training objects (shapes in turn) and a disjoint test set.
+
+    The test set is drawn first, from its own random stream, so it is the same whatever
+    `n_train` is: results of profiles with more training objects stay comparable.
+    """
     seeds = np.random.SeedSequence(cfg.seed).spawn(2)
     rng_train, rng_test = (np.random.default_rng(s) for s in seeds)
     taken: set[tuple] = set()
-    train_shapes = [SHAPES[i % len(SHAPES)] for i in range(cfg.n_train)]
     test_shapes = [s for s in SHAPES for _ in range(cfg.n_test_per_shape)]
-    rows = _draw(rng_train, train_shapes, "train", cfg, taken)
-    rows += _draw(rng_test, test_shapes, "test", cfg, taken)
-    df = pd.DataFrame(rows, columns=OBJECT_COLUMNS)
+    test = _draw(rng_test, test_shapes, "test", cfg, taken)
+    train_shapes = [SHAPES[i % len(SHAPES)] for i in range(cfg.n_train)]
+    train = _draw(rng_train, train_shapes, "train", cfg, taken)
+    df = pd.DataFrame(train + test, columns=OBJECT_COLUMNS)
     return df.astype({"size_x": "float64", "size_y": "float64", "size_z": "float64"})
 
 

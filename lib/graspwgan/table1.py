@@ -190,18 +190,13 @@ def evaluate_primitives(objects: list[PrimitiveObject], generator, cfg: Evaluate
                         cam: CameraConfig, fit_cfg: FitConfig, planner_cfg, sim_cfg, hand_cfg,
                         progress: bool = True) -> tuple[pd.DataFrame, dict]:
     """Per-trial records of all three methods on `objects`, and GAN diversity statistics."""
-    from graspwgan.evaluation import evaluate_trials
+    from graspwgan.evaluation import simulate_table
 
     yaws = object_yaws(len(objects), cfg.seed)
     images = render_test_images(objects, yaws, cam)
     gan = gan_grasps(generator, images, 1, cfg.seed)[:, 0]
     trials = method_grasps(objects, yaws, images, gan, cam, fit_cfg, planner_cfg, progress)
-    by_id = {o.object_id: o for o in objects}
-    sim = evaluate_trials([by_id[i] for i in trials["object_id"]],
-                          np.stack(trials["grasp"].to_numpy()), trials["yaw"].to_numpy(),
-                          sim_cfg, hand_cfg, progress=progress)
-    records = pd.concat([trials.reset_index(drop=True),
-                         sim.drop(columns=["object_id", "shape"])], axis=1)
+    records = simulate_table(trials, objects, sim_cfg, hand_cfg, progress)
     div = diversity(gan_grasps(generator, images, cfg.diversity_samples, cfg.seed + 1))
     div["samples_per_object"] = cfg.diversity_samples
     return records, div

@@ -116,15 +116,10 @@ def evaluate_ycb(objects: list[MeshObject], generator, ranker: RankerNet,
                  cfg: EvaluateYcbConfig, cam: CameraConfig, gpd_cfg: GpdConfig, sim_cfg,
                  hand_cfg, progress: bool = True) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Simulated per-grasp records and per-scene outcomes of both methods."""
-    from graspwgan.evaluation import evaluate_trials
+    from graspwgan.evaluation import simulate_table
 
     proposed = scene_grasps(objects, generator, ranker, cfg, cam, gpd_cfg, progress)
-    by_id = {o.object_id: o for o in objects}
-    sim = evaluate_trials([by_id[i] for i in proposed["object_id"]],
-                          np.stack(proposed["grasp"].to_numpy()), proposed["yaw"].to_numpy(),
-                          sim_cfg, hand_cfg, progress=progress)
-    trials = pd.concat([proposed.reset_index(drop=True),
-                        sim.drop(columns=["object_id", "shape"])], axis=1)
+    trials = simulate_table(proposed, objects, sim_cfg, hand_cfg, progress)
     return trials, scene_outcomes(trials, [o.object_id for o in objects], cfg)
 
 

@@ -48,3 +48,14 @@ def ranker_labels(net: RankerNet, candidates: pd.DataFrame, images: YcbImages,
         "grasps": len(labels), "objects_without_grasp": n_objects - labels["object_id"].nunique(),
         "ranker_top_k_lifted": top_k_success(train, scores, cfg.top_k),
     }
+
+
+def ycb_labels(cfg: LabelConfig) -> tuple[pd.DataFrame, dict]:
+    """label@ycb: the ranker's top candidates of each training object (`ranker_labels`)."""
+    from graspwgan.atomic import read_parquet
+    from graspwgan.ranker import load_ranker
+    from graspwgan.ycb_candidates import read_images
+
+    candidates = read_parquet("data/ycb/candidates.parquet", "YCB candidates")
+    return ranker_labels(load_ranker("models/ranker.pt"), candidates,
+                         read_images("data/ycb/images.npz"), cfg)
