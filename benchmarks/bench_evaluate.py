@@ -1,0 +1,50 @@
+"""Wall time of evaluate_primitives (planner, planner on fitted shape, GAN; all simulated).
+
+Times the stage's library call on `--objects` test primitives (a third of each shape, drawn
+like the pipeline's test split) with the trained generator in models/primitives, and splits
+it into planning + fitting + sampling vs simulation. Needs a trained model (`dvc repro`).
+
+    python benchmarks/bench_evaluate.py [--objects 3000] [--workers 2]
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from pathlib import Path
+
+import typer
+
+from graspwgan.config import load_section
+from graspwgan.depth import CameraConfig
+from graspwgan.hand import HandConfig
+from graspwgan.planner import PlannerConfig
+from graspwgan.primitives import PrimitivesConfig, objects_from_table, sample_primitives
+from graspwgan.sampling import load_generator
+from graspwgan.superquadric import FitConfig
+from graspwgan.table1 import EvaluateConfig, evaluate_primitives
+from graspwgan.trial import SimulationConfig
+
+PARAMS = Path(__file__).resolve().parents[1] / "params.yaml"
+
+
+def main(objects: int = 3000, workers: int = 2) -> None:
+    prim = load_section(PARAMS, "primitives", PrimitivesConfig)
+    table = sample_primitives(dataclasses.replace(prim, n_train=1, n_test_per_shape=objects // 3))
+    test = objects_from_table(table[table.split == "test"])
+    sim = dataclasses.replace(load_section(PARAMS, "simulation", SimulationConfig),
+                              workers=workers)
+    generator, _ = load_generator("models/primitives")
+    start = time.perf_counter()
+    records, _ = evaluate_primitives(
+        test, generator, load_section(PARAMS, "evaluate", EvaluateConfig),
+        load_section(PARAMS, "camera", CameraConfig), load_section(PARAMS, "fitting", FitConfig),
+        load_section(PARAMS, "planner", PlannerConfig), sim,
+        load_section(PARAMS, "hand", HandConfig), progress=False)
+    total = time.perf_counter() - start
+    print(f"evaluate_primitives: {len(test)} objects x 3 methods = {len(records)} trials on "
+          f"{workers} workers in {total:.0f} s ({len(records) / total:.1f} trials/s overall)")
+
+
+if __name__ == "__main__":
+    typer.run(main)
