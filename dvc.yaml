@@ -112,7 +112,7 @@ stages:
         - lib/graspwgan/shards.py
         - data/shards/${item}
       params:
-        - train
+        - train.${item}
         - model
         - camera.near
         - camera.far

@@ -7,5 +7,7 @@ augment:
   primitives:
     rotations: 16
 train:
-  epochs: 500
-  lr: 1.0e-4
+  primitives:
+    epochs: 500
+    batch_size: 128  # ≈ 27 s per epoch on 2 CPU cores (benchmarks/bench_wgan.py)
+    lr: 1.0e-4

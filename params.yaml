@@ -25,9 +25,13 @@ augment:               # stage augment@<dataset>
   primitives:
     rotations: 16      # paper: 16, uniform over [-pi, pi)
     rows_per_shard: 20000
+    phase: random      # random: each object's yaw set turned by a seeded offset in [0, 2pi/16)
+    seed: 0            # (zero: the same 16 yaws for all; test boxes then fall between them)
   ycb:
     rotations: 8       # paper: 8
     rows_per_shard: 20000
+    phase: random
+    seed: 0
 
 label:                 # stage label@<dataset>
   primitives:
@@ -80,24 +84,50 @@ model:                 # generator and critic (graspwgan.networks), after the pa
   generator_hidden: [128, 128]  # MLP on [z, depth features], batch norm + leaky ReLU
   critic_hidden: [128, 128]     # MLP on [grasp, depth features], leaky ReLU, no batch norm
   leaky_slope: 0.2
-  grasp_point: [0.02, -0.07, 0.085]  # m, palm frame: between the closing fingertips; the
-                                     # networks place this point, not the palm origin
+  grasp_points:        # m, palm frame, one per grasp type: where its fingers close. The networks
+                       # place this point of the grasp's type, not the palm origin. Each is the
+                       # least-squares point that the planner's labels of its type put on the
+                       # object's axis (precision types: palm y is along the approach, so it is
+                       # the tips' midpoint at a 6 cm grip instead); tests/test_wgan.py checks.
+    - [0.041, -0.072, 0.117]  # two_finger_precision
+    - [0.039, -0.077, 0.123]  # three_finger_precision
+    - [0.034, -0.081, 0.127]  # all_finger_precision
+    - [0.010, -0.084, 0.060]  # power
   position_center: [0.0, 0.0, 0.08]  # m; network position = (grasp point - center) / half_extent
   position_half_extent: [0.15, 0.15, 0.15]  # m; generator position = tanh(.) in these units
 
-train:                 # stage train@<dataset> (graspwgan.wgan): conditional WGAN-GP
-  epochs: 100          # ~5 min on 2 CPU cores for the default 600 objects; paper: 500
-  batch_size: 128      # paper-scale runs: same
-  lr: 2.0e-4           # Adam, generator and critic (paper/Gulrajani: 1e-4; 2e-4 was the best
-                       # of 1e-4..1e-3 within the default profile's CPU budget, docs/gan.md)
-  beta1: 0.5
-  beta2: 0.9
-  n_critic: 5          # critic steps per generator step; each critic step reads one batch
-  gp_lambda: 10.0      # gradient-penalty weight (eq. 2)
-  seed: 0
-  device: auto         # auto | cpu | cuda (auto = cuda when available)
-  checkpoint_every: 1  # epochs between checkpoints (models/<dataset>/checkpoint.pt)
-  max_rows_in_memory: 500000  # more rows: stream shard by shard (a row is ~4.1 KiB, so ~2 GiB)
+train:                 # stage train@<dataset> (graspwgan.wgan): conditional WGAN-GP, per dataset
+  primitives:
+    epochs: 80         # ~7 min on 2 CPU cores for the default 600 objects; paper: 500
+    batch_size: 32     # 4x the generator steps of 128 per epoch: what the CPU budget lacks
+    lr: 2.0e-4         # Adam, generator and critic (paper/Gulrajani: 1e-4; docs/gan.md)
+    beta1: 0.5
+    beta2: 0.9
+    n_critic: 5        # critic steps per generator step; each critic step reads one batch
+    gp_lambda: 10.0    # gradient-penalty weight (eq. 2)
+    lr_decay: linear   # none | linear: both rates fall linearly to 0 over the run (Gulrajani)
+    ema_decay: 0.995   # generator.pt holds this weight average of the generator (0 = off)
+    bn_batches: 50     # training batches that re-estimate its batch-norm statistics
+    seed: 0
+    device: auto       # auto | cpu | cuda (auto = cuda when available)
+    checkpoint_every: 1  # epochs between checkpoints (models/<dataset>/checkpoint.pt)
+    max_rows_in_memory: 500000  # more rows: stream shard by shard (a row is ~4.1 KiB: ~2 GiB)
+  ycb:                 # a few hundred rows in the default profile: many short epochs;
+                       # the other keys as for primitives
+    epochs: 400
+    batch_size: 32
+    lr: 2.0e-4
+    beta1: 0.5
+    beta2: 0.9
+    n_critic: 5
+    gp_lambda: 10.0
+    lr_decay: linear
+    ema_decay: 0.995
+    bn_batches: 50
+    seed: 0
+    device: auto
+    checkpoint_every: 20
+    max_rows_in_memory: 500000
 
 planner:               # hand-engineered planner (graspwgan.planner); palm-frame offsets in m
   pinch_pad: 0.012               # tip aperture at contact = object width + this (pad thickness)

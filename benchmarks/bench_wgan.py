@@ -83,7 +83,7 @@ def main() -> None:
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     model = load_section(args.params, "model", ModelConfig)
-    cfg = dataclasses.replace(load_section(args.params, "train", TrainConfig), device="cpu")
+    cfg = dataclasses.replace(load_section(args.params, "train.primitives", TrainConfig), device="cpu")
     cam = load_section(args.params, "camera", CameraConfig)
     depth = DepthRange(cam.near, cam.far)
     with tempfile.TemporaryDirectory() as tmp:

@@ -20,7 +20,7 @@ app = typer.Typer(add_completion=False)
 
 @app.command()
 def main(dataset: str = "primitives", params: Path = Path("params.yaml")) -> None:
-    train_cfg = load_section(params, "train", TrainConfig)
+    train_cfg = load_section(params, f"train.{dataset}", TrainConfig)
     model_cfg = load_section(params, "model", ModelConfig)
     cam = load_section(params, "camera", CameraConfig)
     data = ShardDataset(Path("data/shards") / dataset, train_cfg.batch_size, train_cfg.seed,

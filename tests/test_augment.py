@@ -1,10 +1,12 @@
 """Rotation augmentation and the Parquet shard contract."""
 
+import dataclasses
+
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from graspwgan.augment import AugmentConfig, augment_objects, rotation_angles
+from graspwgan.augment import AugmentConfig, augment_objects, object_phase, rotation_angles
 from graspwgan.depth import render_depth
 from graspwgan.grasp import make_grasp, rotate_grasps_about_z
 from graspwgan.labels import labels_table
@@ -50,6 +52,19 @@ def test_angles_are_uniform_over_half_open_circle():
     a = rotation_angles(16)
     assert a[0] == -np.pi and a[-1] < np.pi
     np.testing.assert_allclose(np.diff(a), 2 * np.pi / 16)
+    b = np.sort(rotation_angles(16, 0.1))
+    assert b[0] >= -np.pi and b[-1] < np.pi
+    np.testing.assert_allclose(np.diff(b), 2 * np.pi / 16)
+    np.testing.assert_allclose(b[0], -np.pi + 0.1)
+
+
+def test_random_phase_covers_yaws_between_the_grid():
+    cfg = AugmentConfig(rotations=16, rows_per_shard=10, phase="random", seed=0)
+    phases = [object_phase(f"train-box-{i:05d}", 16, cfg) for i in range(200)]
+    assert all(0 <= p < 2 * np.pi / 16 for p in phases)
+    assert np.std(phases) > 0.1  # spread over the 22.5° gap, not one value
+    assert object_phase("train-box-00007", 16, cfg) == phases[7]  # seeded by the id alone
+    assert object_phase("x", 16, dataclasses.replace(cfg, phase="zero")) == 0.0
 
 
 def _labels(rng):
@@ -66,9 +81,10 @@ def test_augment_rows_depth_and_shards(tmp_path, camera):
     rows = augment_objects(objs, labels, camera, cfg, "toy", progress=False)
     assert len(rows) == (2 + 3) * 4
     # depth is re-rendered for the rotated object
-    yaw = rotation_angles(4)[1]
+    yaw = rotation_angles(4, object_phase("box-0", 4, cfg))[1]
     box_rows = [i for i, (o, r) in enumerate(zip(rows.object_id, rows.rotation, strict=True))
                 if o == "box-0" and r == 1]
+    assert rows.angle[box_rows[0]] == pytest.approx(yaw, abs=1e-6)
     np.testing.assert_allclose(rows.depth[box_rows[0]],
                                render_depth(BOX, camera, yaw).ravel(), atol=1e-6)
     paths = write_shards(rows, tmp_path / "shards", cfg.rows_per_shard)

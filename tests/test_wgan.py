@@ -29,7 +29,8 @@ DEPTH = DepthRange(0.05, 1.0)
 MODEL = ModelConfig(latent_dim=2, conv_channels=(4, 8), depth_features=16,
                     generator_hidden=(32, 32), critic_hidden=(32, 32), leaky_slope=0.2,
                     position_center=(0.0, 0.0, 0.12), position_half_extent=(0.25, 0.25, 0.25),
-                    grasp_point=(0.02, -0.07, 0.085))
+                    grasp_points=((0.041, -0.072, 0.117), (0.039, -0.077, 0.123),
+                                  (0.034, -0.081, 0.127), (0.01, -0.084, 0.06)))
 TRAIN = TrainConfig(epochs=1, batch_size=32, lr=1e-4, beta1=0.5, beta2=0.9, n_critic=5,
                     gp_lambda=10.0, seed=0, device="cpu", checkpoint_every=1,
                     max_rows_in_memory=10_000)
@@ -111,9 +112,11 @@ def _mean_distances(generator: Generator) -> np.ndarray:
 def test_training_moves_samples_to_their_own_cluster(toy_dir: Path, tmp_path: Path) -> None:
     # lr 1e-3 (not the paper's 1e-4) so that ~640 critic steps suffice; a few seconds on 2 cores.
     cfg = dataclasses.replace(TRAIN, epochs=80, lr=1e-3)
+    # One grasp point for all types: a sample of the wrong type is then not also ~7 cm off.
+    model = dataclasses.replace(MODEL, grasp_points=(MODEL.grasp_points[0],) * 4)
     torch.manual_seed(cfg.seed)
-    before = _mean_distances(Generator(MODEL, DEPTH))
-    train(dataset(toy_dir, cfg), MODEL, cfg, DEPTH, tmp_path)
+    before = _mean_distances(Generator(model, DEPTH))
+    train(dataset(toy_dir, cfg), model, cfg, DEPTH, tmp_path)
     after = _mean_distances(load_generator(tmp_path)[0])
     own, other = np.diag(after), np.diag(after[::-1])
     assert np.all(own < 0.3 * other), after
@@ -137,6 +140,47 @@ def test_resume_continues_bit_for_bit(toy_dir: Path, tmp_path: Path) -> None:
     assert metrics["step"] == 1 and "wasserstein" in metrics["train"]
     tsv = tmp_path / "live" / "plots" / "metrics" / "train" / "critic_loss.tsv"
     assert len(tsv.read_text().splitlines()) == 3  # header + 2 epochs
+
+
+def test_interrupted_run_with_decay_and_average_resumes_bit_for_bit(toy_dir: Path,
+                                                                    tmp_path: Path) -> None:
+    cfg = dataclasses.replace(TRAIN, epochs=2, lr_decay="linear", ema_decay=0.9, bn_batches=3)
+    train(dataset(toy_dir, cfg), MODEL, cfg, DEPTH, tmp_path / "straight")
+
+    def die_after_first(epoch: int, _: dict) -> None:
+        if epoch == 1:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        train(dataset(toy_dir, cfg), MODEL, cfg, DEPTH, tmp_path / "resumed",
+              on_epoch=die_after_first)
+    assert not (tmp_path / "resumed" / "generator.pt").exists()
+    again = train(dataset(toy_dir, cfg), MODEL, cfg, DEPTH, tmp_path / "resumed")
+    assert again.resumed_from == 1 and again.epochs_run == 1
+    a = torch.load(tmp_path / "straight" / "generator.pt", weights_only=True)["state_dict"]
+    b = torch.load(tmp_path / "resumed" / "generator.pt", weights_only=True)["state_dict"]
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    longer = dataclasses.replace(cfg, epochs=3)  # another decay slope: no resumption
+    note = train(dataset(toy_dir, longer), MODEL, longer, DEPTH, tmp_path / "resumed").note
+    assert "different config" in note
+
+
+def test_exported_generator_is_the_weight_average(toy_dir: Path, tmp_path: Path) -> None:
+    from graspwgan.wgan import build_state, set_learning_rate
+
+    cfg = dataclasses.replace(TRAIN, epochs=2, lr_decay="linear", ema_decay=0.5)
+    state = build_state(MODEL, cfg, DEPTH, torch.device("cpu"))
+    state.step = 3
+    set_learning_rate(state, cfg, total_steps=4)
+    assert state.opt_g.param_groups[0]["lr"] == pytest.approx(0.25 * cfg.lr)
+    train(dataset(toy_dir, cfg), MODEL, cfg, DEPTH, tmp_path)
+    ckpt = torch.load(tmp_path / "checkpoint.pt", weights_only=True)
+    exported = torch.load(tmp_path / "generator.pt", weights_only=True)["state_dict"]
+    weights = [k for k in exported if k.endswith("weight")]
+    assert all(torch.equal(exported[k], ckpt["ema"][k]) for k in weights)
+    assert not all(torch.equal(exported[k], ckpt["generator"][k]) for k in weights)
+    means = [k for k in exported if k.endswith("running_mean")]
+    assert means and not all(torch.equal(exported[k], ckpt["ema"][k]) for k in means)
 
 
 def test_streaming_visits_every_row_once(toy_dir: Path) -> None:
@@ -180,7 +224,8 @@ def test_cli_sample_prints_grasps(tmp_path: Path) -> None:
 
 def test_params_sections_load() -> None:
     assert load_section(PARAMS, "model", ModelConfig).latent_dim >= 1
-    assert load_section(PARAMS, "train", TrainConfig).n_critic >= 1
+    for dataset in ("primitives", "ycb"):
+        assert load_section(PARAMS, f"train.{dataset}", TrainConfig).n_critic >= 1
 
 
 def test_train_stage_writes_models_and_metrics(tmp_path: Path,
@@ -190,7 +235,7 @@ def test_train_stage_writes_models_and_metrics(tmp_path: Path,
 
     params = yaml.safe_load(PARAMS.read_text())
     params["model"] = dataclasses.asdict(MODEL)
-    params["train"] = dataclasses.asdict(dataclasses.replace(TRAIN, epochs=2))
+    params["train"] = {"toy": dataclasses.asdict(dataclasses.replace(TRAIN, epochs=2))}
     (tmp_path / "params.yaml").write_text(yaml.safe_dump(params))
     write_toy_shards(tmp_path / "data" / "shards" / "toy", per_image=32)
     monkeypatch.chdir(tmp_path)
@@ -222,8 +267,36 @@ def test_network_space_round_trip_and_grasp_point():
     g[:, 3:7] = quat_canonical(rng.normal(size=(16, 4)))
     g[np.arange(16), 7 + rng.integers(0, 4, 16)] = 1.0
     net = to_network_space(torch.tensor(g), MODEL).numpy()
-    point = g[:, :3] + rotate_vec(g[:, 3:7], MODEL.grasp_point)
+    points = np.array(MODEL.grasp_points)[g[:, 7:].argmax(axis=1)]
+    point = g[:, :3] + np.stack([rotate_vec(q, p) for q, p in zip(g[:, 3:7], points, strict=True)])
     expected = (point - MODEL.position_center) / MODEL.position_half_extent
     np.testing.assert_allclose(net[:, :3], expected, atol=1e-12)
     back = from_network_space(torch.tensor(net), MODEL).numpy()
     np.testing.assert_allclose(back, g, atol=1e-12)
+    soft = net.copy()  # generated types are a softmax: the argmax type's point, both ways
+    soft[:, 7:] = 0.7 * soft[:, 7:] + 0.075
+    again = to_network_space(from_network_space(torch.tensor(soft), MODEL), MODEL).numpy()
+    np.testing.assert_allclose(again, soft, atol=1e-12)
+
+
+def test_params_grasp_points_sit_on_the_axis_of_planner_labels():
+    """The params' per-type points are where the planner's grasps close: on a primitive's
+    vertical axis (it stands at x = y = 0), whatever the grasp's yaw."""
+    from graspwgan.config import load_section
+    from graspwgan.grasp import rotate_grasps_about_z
+    from graspwgan.planner import PlannerConfig, candidate_grasps
+    from graspwgan.primitives import PrimitivesConfig, objects_from_table, sample_primitives
+    from graspwgan.rotations import rotate_vec
+
+    root = Path(__file__).resolve().parents[1] / "params.yaml"
+    model = load_section(root, "model", ModelConfig)
+    planner = load_section(root, "planner", PlannerConfig)
+    table = sample_primitives(load_section(root, "primitives", PrimitivesConfig))
+    objects = objects_from_table(table.iloc[:60])
+    radii = []
+    for obj in objects:
+        for cand in candidate_grasps(obj, planner)[:2]:
+            g = rotate_grasps_about_z(cand.grasp, 0.7)[0]
+            point = g[:3] + rotate_vec(g[3:7], model.grasp_points[int(np.argmax(g[7:]))])
+            radii.append(np.hypot(point[0], point[1]))
+    assert np.percentile(radii, 90) < 0.01, np.percentile(radii, [50, 90, 100])

@@ -2,11 +2,19 @@
 
 Rotating the object by θ maps a grasp (p, q) to (Rz(θ) p, qz(θ) ⊗ q). The depth image is
 re-rendered for the rotated object, never rotated as an image: the camera is not overhead.
+
+The N yaws of an object are evenly spaced, 2π/N apart; with `phase: random` the whole set is
+turned by a seeded per-object offset in [0, 2π/N). With the same N yaws for every object
+(`phase: zero`) the training set holds boxes at 16 headings only, 22.5° apart (8 distinct
+under the box's half-turn symmetry), and the generator met a test box up to 11° away from any
+heading it had seen: its box grasps lifted ~40% against ~90% for cylinders and spheres.
 """
 
 from __future__ import annotations
 
+import zlib
 from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 import pandas as pd
@@ -23,11 +31,22 @@ from graspwgan.shards import ShardRows
 class AugmentConfig:
     rotations: int = field(metadata=bounded(ge=1, le=32767))
     rows_per_shard: int = field(metadata=bounded(ge=1))
+    phase: Literal["random", "zero"] = "random"
+    seed: int = field(default=0, metadata=bounded(ge=0))
 
 
-def rotation_angles(n: int) -> np.ndarray:
-    """N yaws spaced uniformly over [-π, π)."""
-    return -np.pi + 2 * np.pi * np.arange(n) / n
+def rotation_angles(n: int, offset: float = 0.0) -> np.ndarray:
+    """N yaws spaced uniformly over [-π, π), all turned by `offset` (wrapped into [-π, π))."""
+    return (np.arange(n) * (2 * np.pi / n) + offset) % (2 * np.pi) - np.pi
+
+
+def object_phase(object_id: str, n: int, cfg: AugmentConfig) -> float:
+    """The offset of an object's yaw set: seeded by (seed, object id), so independent of the
+    order and number of objects; 0 with `phase: zero`."""
+    if cfg.phase == "zero":
+        return 0.0
+    rng = np.random.default_rng([cfg.seed, zlib.crc32(object_id.encode())])
+    return float(rng.uniform(0.0, 2 * np.pi / n))
 
 
 def labels_by_object(labels: pd.DataFrame) -> dict[str, tuple[np.ndarray, str]]:
@@ -44,10 +63,10 @@ def augment_objects(objects: list[PrimitiveObject], labels: pd.DataFrame, cam: C
     """Shard rows for every labelled object × rotation × grasp, in object order."""
     by_object = labels_by_object(labels)
     labelled = [o for o in objects if o.object_id in by_object]
-    yaws = rotation_angles(cfg.rotations)
     renderer = DepthRenderer(cam)
     ids, rots, angles, depths, grasps, sources = [], [], [], [], [], []
     for obj in track(labelled, f"augment {dataset}", total=len(labelled), enabled=progress):
+        yaws = rotation_angles(cfg.rotations, object_phase(obj.object_id, cfg.rotations, cfg))
         images = renderer.render_rotations(obj, yaws).reshape(len(yaws), -1)
         base, source = by_object[obj.object_id]
         for r, yaw in enumerate(yaws):

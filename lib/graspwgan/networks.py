@@ -4,10 +4,13 @@ Both networks take the raw depth image in metres and normalise it themselves
 (`normalise_depth`), so a saved generator needs only its file to be used. Both work in the
 *network space* of grasps (`to_network_space`):
 
-- the position is that of a fixed point in the palm frame (`model.grasp_point`, between the
-  closing fingertips) rather than the palm origin. The palm origin sits ~12 cm behind where the
-  fingers meet, so in world coordinates every orientation error would also move the position;
-  the grasp point sits on the object whatever the approach, which decouples the two;
+- the position is that of a fixed palm-frame point of the grasp's type (`model.grasp_points`:
+  where that type's fingers close) rather than the palm origin. The palm origin sits ~12 cm
+  behind where the fingers meet, so in world coordinates every orientation error would also
+  move the position; the grasp point sits on the object whatever the approach, which decouples
+  the two. One point per type, because the types close in different places (the power grasp
+  ~6 cm from the pinches): with one shared point, the grasp points of a round object's
+  yaw-symmetric labels lay on a ring of 4-5 cm radius instead of on its axis;
 - it is expressed relative to a workspace centre in units of its half-extent, so that one
   centimetre of position error weighs comparably to a few degrees of rotation under the
   critic's 1-Lipschitz constraint (in metres a 1-Lipschitz critic could barely tell grasps 1 cm
@@ -28,7 +31,7 @@ import torch
 from torch import nn
 
 from graspwgan.config import ConfigError, bounded, from_dict
-from graspwgan.grasp import GRASP_DIM, GRASP_TYPES
+from graspwgan.grasp import GRASP_DIM, GRASP_TYPES, TYPE
 
 DEPTH_SIDE = 32
 DEPTH_PIXELS = DEPTH_SIDE * DEPTH_SIDE
@@ -47,9 +50,13 @@ class ModelConfig:
     leaky_slope: float = field(metadata=bounded(ge=0, lt=1))
     position_center: tuple[float, ...] = field(metadata=bounded(length=3))
     position_half_extent: tuple[float, ...] = field(metadata=bounded(gt=0, length=3))
-    grasp_point: tuple[float, ...] = field(metadata=bounded(length=3))
+    grasp_points: tuple[tuple[float, ...], ...] = field(metadata=bounded(length=len(GRASP_TYPES)))
 
     def __post_init__(self) -> None:
+        for name, point in zip(GRASP_TYPES, self.grasp_points, strict=True):
+            if len(point) != 3:
+                raise ConfigError(f"model.grasp_points ({name}): expected 3 values, got "
+                                  f"{len(point)}")
         if len(self.conv_channels) > 5:
             raise ConfigError("model.conv_channels: at most 5 stride-2 layers fit a 32x32 image")
         if not self.generator_hidden or not self.critic_hidden:
@@ -86,7 +93,12 @@ def to_network_space(grasps: torch.Tensor, cfg: ModelConfig) -> torch.Tensor:
 
 
 def from_network_space(grasps: torch.Tensor, cfg: ModelConfig) -> torch.Tensor:
-    """Inverse of `to_network_space`: the palm origin back in metres."""
+    """Inverse of `to_network_space`: the palm origin back in metres.
+
+    The point is that of the most probable type in both directions, so the map is exactly
+    invertible for soft (generated) types too, and the grasp executed, whose type is that
+    argmax, puts its own closing point where the generator placed it.
+    """
     centre, half, point = _position_affine(grasps, cfg)
     palm = grasps[:, :3] * half + centre - rotate(grasps[:, 3:7], point)
     return torch.cat([palm, grasps[:, 3:]], dim=1)
@@ -105,8 +117,9 @@ def _position_affine(like: torch.Tensor, cfg: ModelConfig
     def tensor(values: tuple[float, ...]) -> torch.Tensor:
         return torch.tensor(values, dtype=like.dtype, device=like.device)
 
+    points = torch.tensor(cfg.grasp_points, dtype=like.dtype, device=like.device)
     return (tensor(cfg.position_center), tensor(cfg.position_half_extent),
-            tensor(cfg.grasp_point).unsqueeze(0))
+            points[like[:, TYPE].argmax(dim=1)])
 
 
 class DepthEncoder(nn.Module):

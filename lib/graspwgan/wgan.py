@@ -6,13 +6,23 @@ Critic loss  L_C = E[C(x̃|d)] − E[C(x|d)] + λ E[(‖∇_x̂ C(x̂|d)‖₂ �
 Generator    L_G = −E[C(G(z|d)|d)], one step after every `n_critic` critic steps.
 
 Every critic step consumes one real batch, so an epoch is one pass over the data by the
-critic. All randomness after initialisation (z, α) comes from one CPU `torch.Generator`, saved
-in each checkpoint with the optimiser states; the data order of epoch e depends only on
-(seed, e). A run resumed from a checkpoint therefore continues bit for bit on CPU.
+critic. Two stabilisers, both params (Gulrajani et al. decay the learning rate linearly to zero
+in their CIFAR-10 runs; the weight average is Yazıcı et al. 2019): `lr_decay: linear` scales
+both learning rates by 1 − step/total_steps, and `ema_decay` > 0 keeps an exponential moving
+average of the generator's weights, which is what `generator.pt` holds. Its batch-norm
+statistics are re-estimated over training batches at export, because the running statistics
+of the live generator belong to other weights. Without them the generator's quality swings by
+±15 points of lift success from epoch to epoch (docs/gan.md).
+
+All randomness after initialisation (z, α) comes from one CPU `torch.Generator`, saved in
+each checkpoint with the optimiser states and the weight average; the data order of epoch e
+depends only on (seed, e). A run resumed from a checkpoint therefore continues bit for bit on
+CPU.
 """
 
 from __future__ import annotations
 
+import copy
 import json
 import time
 from collections.abc import Callable
@@ -35,9 +45,11 @@ from graspwgan.networks import (
 )
 from graspwgan.shard_data import ShardDataset
 
-CHECKPOINT_FORMAT = "graspwgan.checkpoint/1"
-# Train settings that may change between an interrupted run and its resumption.
+CHECKPOINT_FORMAT = "graspwgan.checkpoint/2"
+# Train settings that may change between an interrupted run and its resumption (`epochs` only
+# without lr decay: the linear schedule's slope depends on it).
 RESUMABLE_CHANGES = ("epochs", "checkpoint_every", "device")
+BN_EPOCH = 2**31 - 1  # data order of the BN re-estimate: a pseudo-epoch no run reaches
 
 
 @dataclass(frozen=True)
@@ -55,6 +67,9 @@ class TrainConfig:
     device: Literal["auto", "cpu", "cuda"]
     checkpoint_every: int = field(metadata=bounded(ge=1))
     max_rows_in_memory: int = field(metadata=bounded(ge=1))
+    lr_decay: Literal["none", "linear"] = "none"
+    ema_decay: float = field(default=0.0, metadata=bounded(ge=0, lt=1))
+    bn_batches: int = field(default=50, metadata=bounded(ge=1))  # EMA export: BN re-estimate
 
 
 @dataclass
@@ -66,6 +81,7 @@ class TrainState:
     opt_g: torch.optim.Adam
     opt_c: torch.optim.Adam
     noise: torch.Generator
+    ema: Generator | None = None  # weight average of `generator` (train.ema_decay > 0)
     epoch: int = 0  # completed epochs
     step: int = 0   # critic steps so far (generator steps at every n_critic-th)
     history: list[dict[str, float]] = field(default_factory=list)
@@ -112,9 +128,54 @@ def build_state(model_cfg: ModelConfig, train_cfg: TrainConfig, depth_range: Dep
     critic = Critic(model_cfg, depth_range).to(device)
     betas = (train_cfg.beta1, train_cfg.beta2)
     noise = torch.Generator().manual_seed(train_cfg.seed + 1)
+    ema = copy.deepcopy(generator) if train_cfg.ema_decay > 0 else None
     return TrainState(generator, critic,
                       torch.optim.Adam(generator.parameters(), lr=train_cfg.lr, betas=betas),
-                      torch.optim.Adam(critic.parameters(), lr=train_cfg.lr, betas=betas), noise)
+                      torch.optim.Adam(critic.parameters(), lr=train_cfg.lr, betas=betas), noise,
+                      ema)
+
+
+def set_learning_rate(state: TrainState, cfg: TrainConfig, total_steps: int) -> None:
+    """`lr_decay: linear`: both rates fall from `lr` at step 0 to 0 at `total_steps`.
+
+    A function of the step count alone, so a resumed run follows the same schedule."""
+    if cfg.lr_decay == "none":
+        return
+    lr = cfg.lr * max(0.0, 1.0 - state.step / total_steps)
+    for opt in (state.opt_g, state.opt_c):
+        for group in opt.param_groups:
+            group["lr"] = lr
+
+
+@torch.no_grad()
+def update_ema(state: TrainState, decay: float) -> None:
+    """ema ← decay·ema + (1 − decay)·generator, after each generator step."""
+    if state.ema is None:
+        return
+    for avg, live in zip(state.ema.parameters(), state.generator.parameters(), strict=True):
+        avg.lerp_(live, 1.0 - decay)
+
+
+@torch.no_grad()
+def recalibrate_batch_norm(generator: Generator, data: ShardDataset, batches: int,
+                           seed: int, device: torch.device) -> None:
+    """Re-estimate `generator`'s batch-norm statistics as plain means over training batches.
+
+    Deterministic: the data order of a fixed pseudo-epoch and latents from `seed`."""
+    norms = [m for m in generator.modules() if isinstance(m, torch.nn.modules.batchnorm._BatchNorm)]
+    momenta = [m.momentum for m in norms]
+    for m in norms:
+        m.reset_running_stats()
+        m.momentum = None  # cumulative average
+    generator.train()
+    rng = torch.Generator().manual_seed(seed)
+    stream = iter(data.epoch(BN_EPOCH))
+    for _ in range(min(batches, len(data))):
+        depth = torch.from_numpy(next(stream).depth).to(device)
+        generator(uniform_latent(len(depth), generator.cfg.latent_dim, rng, device), depth)
+    for m, momentum in zip(norms, momenta, strict=True):
+        m.momentum = momentum
+    generator.eval()
 
 
 def critic_step(state: TrainState, depth: torch.Tensor, real: torch.Tensor,
@@ -164,11 +225,13 @@ def run_epoch(state: TrainState, data: ShardDataset, cfg: TrainConfig,
         depth = torch.from_numpy(batch.depth).to(device)
         real = to_network_space(torch.from_numpy(batch.grasp).to(device), state.generator.cfg)
         wait += time.perf_counter() - t0
+        set_learning_rate(state, cfg, cfg.epochs * len(data))
         for key, value in critic_step(state, depth, real, cfg).items():
             sums[key] += value
         state.step += 1
         if state.step % cfg.n_critic == 0:
             g_losses.append(generator_step(state, depth))
+            update_ema(state, cfg.ema_decay)
     seconds = time.perf_counter() - start
     metrics = {k: v / len(data) for k, v in sums.items()}
     if g_losses:
@@ -183,7 +246,9 @@ def run_epoch(state: TrainState, data: ShardDataset, cfg: TrainConfig,
 def resume_key(model_cfg: ModelConfig, train_cfg: TrainConfig, depth_range: DepthRange,
                data: ShardDataset) -> dict[str, Any]:
     """What must match for a checkpoint to be continued (JSON-normalised for comparison)."""
-    train = {k: v for k, v in asdict(train_cfg).items() if k not in RESUMABLE_CHANGES}
+    fixed = {"epochs"} if train_cfg.lr_decay != "none" else set()
+    train = {k: v for k, v in asdict(train_cfg).items()
+             if k not in RESUMABLE_CHANGES or k in fixed}
     key = {"network": network_config(model_cfg, depth_range), "train": train,
            "data": data.fingerprint()}
     return json.loads(json.dumps(key))
@@ -195,6 +260,7 @@ def save_checkpoint(state: TrainState, path: Path, key: dict[str, Any]) -> None:
         "format": CHECKPOINT_FORMAT, "resume_key": key, "epoch": state.epoch,
         "step": state.step, "history": state.history,
         "generator": state.generator.state_dict(), "critic": state.critic.state_dict(),
+        "ema": None if state.ema is None else state.ema.state_dict(),
         "opt_g": state.opt_g.state_dict(), "opt_c": state.opt_c.state_dict(),
         "noise": state.noise.get_state(), "torch_rng": torch.get_rng_state(),
     }
@@ -213,6 +279,8 @@ def try_resume(state: TrainState, path: Path, key: dict[str, Any], epochs: int) 
         return f"checkpoint {path} has {ckpt['epoch']} epochs > train.epochs, starting fresh"
     state.generator.load_state_dict(ckpt["generator"])
     state.critic.load_state_dict(ckpt["critic"])
+    if state.ema is not None:
+        state.ema.load_state_dict(ckpt["ema"])
     state.opt_g.load_state_dict(ckpt["opt_g"])
     state.opt_c.load_state_dict(ckpt["opt_c"])
     state.noise.set_state(ckpt["noise"])
@@ -228,6 +296,16 @@ def save_model(module: Generator | Critic, kind: str, path: Path, epochs: int) -
                "state_dict": {k: v.cpu() for k, v in module.state_dict().items()}}
     with atomic_file(path) as tmp:
         torch.save(payload, tmp)
+
+
+def exported_generator(state: TrainState, data: ShardDataset, cfg: TrainConfig,
+                       device: torch.device) -> Generator:
+    """The generator that sampling uses: the weight average (BN re-estimated) when kept."""
+    if state.ema is None:
+        return state.generator
+    export = copy.deepcopy(state.ema)
+    recalibrate_batch_norm(export, data, cfg.bn_batches, cfg.seed + 2, device)
+    return export
 
 
 class _Metrics:
@@ -280,7 +358,8 @@ def train(data: ShardDataset, model_cfg: ModelConfig, train_cfg: TrainConfig,
         if on_epoch is not None:
             on_epoch(state.epoch, metrics)
     metrics_log.end()
-    save_model(state.generator, "generator", out_dir / "generator.pt", state.epoch)
+    save_model(exported_generator(state, data, train_cfg, device), "generator",
+               out_dir / "generator.pt", state.epoch)
     save_model(state.critic, "critic", out_dir / "critic.pt", state.epoch)
     seconds = time.perf_counter() - start
     run = state.epoch - first
