@@ -1,8 +1,8 @@
 """Wall time of evaluate_primitives (planner, planner on fitted shape, GAN; all simulated).
 
 Times the stage's library call on `--objects` test primitives (a third of each shape, drawn
-like the pipeline's test split) with the trained generator in models/primitives, and splits
-it into planning + fitting + sampling vs simulation. Needs a trained model (`dvc repro`).
+like the pipeline's test split) with the trained generator in models/primitives, and prints
+each method's success on these objects. Needs a trained model (`dvc repro`).
 
     python benchmarks/bench_evaluate.py [--objects 3000] [--workers 2]
 """
@@ -44,6 +44,9 @@ def main(objects: int = 3000, workers: int = 2) -> None:
     total = time.perf_counter() - start
     print(f"evaluate_primitives: {len(test)} objects x 3 methods = {len(records)} trials on "
           f"{workers} workers in {total:.0f} s ({len(records) / total:.1f} trials/s overall)")
+    rates = records.groupby(["method", "shape"])["success"].mean().unstack() * 100
+    rates["total"] = records.groupby("method")["success"].mean() * 100
+    print(f"success (%) on these objects:\n{rates.round(1).to_string()}")
 
 
 if __name__ == "__main__":

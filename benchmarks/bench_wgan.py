@@ -80,10 +80,16 @@ def main() -> None:
     parser.add_argument("--rows", type=int, default=4096)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--params", type=Path, default=Path("params.yaml"))
+    parser.add_argument("--batch-size", type=int, default=None,
+                        help="override train.primitives.batch_size (the README's 7,731 "
+                             "samples/s were measured at 128)")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     model = load_section(args.params, "model", ModelConfig)
-    cfg = dataclasses.replace(load_section(args.params, "train.primitives", TrainConfig), device="cpu")
+    cfg = dataclasses.replace(load_section(args.params, "train.primitives", TrainConfig),
+                              device="cpu")
+    if args.batch_size is not None:
+        cfg = dataclasses.replace(cfg, batch_size=args.batch_size)
     cam = load_section(args.params, "camera", CameraConfig)
     depth = DepthRange(cam.near, cam.far)
     with tempfile.TemporaryDirectory() as tmp:

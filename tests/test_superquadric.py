@@ -49,3 +49,23 @@ def test_too_few_points_is_a_clear_error(camera, fit_cfg):
     assert len(point_cloud(far_only, camera, fit_cfg.table_margin)) == 0
     with pytest.raises(ValueError, match="object points"):
         fit_superquadric(far_only, camera, fit_cfg)
+
+
+def test_shape_the_planner_cannot_grasp_is_an_invalid_trial(camera, fit_cfg):
+    """A box wider than the hand opens has no planner grasp: a NaN grasp recorded as
+    invalid_grasp, not a crash of the whole Table 1 evaluation (seen at 3,000 objects)."""
+    from graspwgan.hand import HandConfig
+    from graspwgan.planner import PlannerConfig
+    from graspwgan.table1 import method_grasps
+    from graspwgan.trial import SimulationConfig, run_trial
+
+    obj = PrimitiveObject("wide", "box", (0.2, 0.2, 0.05), 0.5, 1.0)
+    planner = load_section(PARAMS, "planner", PlannerConfig)
+    depth = render_depth(obj, camera, 0.0)[None]
+    rows = method_grasps([obj], np.zeros(1), depth, np.full((1, 11), np.nan), camera, fit_cfg,
+                         planner, progress=False)
+    baseline = rows.set_index("method").loc["baseline", "grasp"]
+    assert np.isnan(baseline).all()
+    outcome = run_trial(obj, baseline, load_section(PARAMS, "hand", HandConfig),
+                        load_section(PARAMS, "simulation", SimulationConfig))
+    assert outcome.reason == "invalid_grasp"

@@ -50,10 +50,12 @@ def render_test_images(objects: list[PrimitiveObject], yaws: np.ndarray, cam: Ca
 
 
 def planner_top_grasp(obj: PrimitiveObject, planner_cfg) -> np.ndarray:
-    """The planner's best grasp of `obj` at rest with yaw 0."""
+    """The planner's best grasp of `obj` at rest with yaw 0; NaN when it has none (e.g. a
+    fitted shape wider than the hand opens), which the simulator records as `invalid_grasp`."""
     from graspwgan.planner import candidate_grasps
 
-    return candidate_grasps(obj, planner_cfg)[0].grasp
+    candidates = candidate_grasps(obj, planner_cfg)
+    return candidates[0].grasp if candidates else np.full(GRASP_DIM, np.nan)
 
 
 def fitted_grasp(depth: np.ndarray, obj: PrimitiveObject, cam: CameraConfig, fit_cfg: FitConfig,
