@@ -7,7 +7,7 @@ import typer
 from graspwgan.atomic import read_parquet
 from graspwgan.augment import AugmentConfig, augment_objects
 from graspwgan.config import load_section
-from graspwgan.datasets import load_objects
+from graspwgan.datasets import load_split
 from graspwgan.depth import CameraConfig
 from graspwgan.progress import summary
 from graspwgan.shards import write_shards
@@ -19,9 +19,8 @@ app = typer.Typer(add_completion=False)
 def main(dataset: str = "primitives", params: Path = Path("params.yaml")) -> None:
     cfg = load_section(params, f"augment.{dataset}", AugmentConfig)
     cam = load_section(params, "camera", CameraConfig)
-    objects = read_parquet(f"data/{dataset}/objects.parquet", f"{dataset} objects table")
+    train = load_split(dataset, "train")
     labels = read_parquet(f"data/labels/{dataset}.parquet", f"{dataset} grasp labels")
-    train = load_objects(dataset, objects[objects["split"] == "train"])
     rows = augment_objects(train, labels, cam, cfg, dataset)
     out = Path(f"data/shards/{dataset}")
     paths = write_shards(rows, out, cfg.rows_per_shard)

@@ -5,12 +5,12 @@ from pathlib import Path
 import numpy as np
 import typer
 
-from graspwgan.atomic import read_parquet, write_parquet, write_text
+from graspwgan.atomic import write_parquet, write_text
 from graspwgan.config import load_section
+from graspwgan.datasets import load_split
 from graspwgan.depth import CameraConfig
 from graspwgan.hand import HandConfig
 from graspwgan.planner import PlannerConfig
-from graspwgan.primitives import objects_from_table
 from graspwgan.progress import summary
 from graspwgan.report import write_json
 from graspwgan.sampling import load_generator
@@ -37,8 +37,7 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitiv
     sim_cfg = load_section(params, "simulation", SimulationConfig)
     hand_cfg = load_section(params, "hand", HandConfig)
     generator, _ = load_generator(model)
-    table = read_parquet("data/primitives/objects.parquet", "primitives objects table")
-    objects = objects_from_table(table[table["split"] == "test"])
+    objects = load_split("primitives", "test")
     records, div = evaluate_primitives(objects, generator, cfg, cam, fit_cfg, planner_cfg,
                                        sim_cfg, hand_cfg)
     trials = records.assign(grasp=records["grasp"].map(lambda g: np.asarray(g).tolist()))

@@ -5,8 +5,9 @@ from pathlib import Path
 import numpy as np
 import typer
 
-from graspwgan.atomic import read_parquet, write_parquet, write_text
+from graspwgan.atomic import write_parquet, write_text
 from graspwgan.config import load_section
+from graspwgan.datasets import load_split
 from graspwgan.depth import CameraConfig
 from graspwgan.gpd import GpdConfig
 from graspwgan.hand import HandConfig
@@ -15,7 +16,6 @@ from graspwgan.ranker import load_ranker
 from graspwgan.report import write_json
 from graspwgan.sampling import load_generator
 from graspwgan.trial import SimulationConfig
-from graspwgan.ycb import objects_from_table
 from graspwgan.ycb_eval import (
     EvaluateYcbConfig,
     evaluate_ycb,
@@ -39,8 +39,7 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/ycb"),
     hand_cfg = load_section(params, "hand", HandConfig)
     generator, _ = load_generator(model)
     ranker = load_ranker(ranker_path)
-    table = read_parquet("data/ycb/objects.parquet", "YCB objects table")
-    objects = objects_from_table(table[table["split"] == "test"], "data/ycb/meshes")
+    objects = load_split("ycb", "test")
     if not objects:
         raise typer.BadParameter("the YCB objects table has no test objects")
     trials, scenes = evaluate_ycb(objects, generator, ranker, cfg, cam, gpd_cfg, sim_cfg,

@@ -7,12 +7,11 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # trial pictures; read when MuJoCo is
 
 import typer
 
-from graspwgan.atomic import read_parquet
 from graspwgan.config import load_section
+from graspwgan.datasets import load_split
 from graspwgan.depth import CameraConfig
 from graspwgan.hand import HandConfig
 from graspwgan.latent import LatentConfig, latent_study
-from graspwgan.primitives import objects_from_table
 from graspwgan.progress import summary
 from graspwgan.report import write_json
 from graspwgan.sampling import load_generator
@@ -29,8 +28,7 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitiv
     sim_cfg = load_section(params, "simulation", SimulationConfig)
     hand_cfg = load_section(params, "hand", HandConfig)
     generator, _ = load_generator(model)
-    table = read_parquet("data/primitives/objects.parquet", "primitives objects table")
-    objects = objects_from_table(table[table["split"] == "test"])
+    objects = load_split("primitives", "test")
     fig_dir = reports / "figures" / "latent"
     fig_dir.mkdir(parents=True, exist_ok=True)
     metrics, _ = latent_study(objects, generator, cfg, cam, sim_cfg, hand_cfg, fig_dir)

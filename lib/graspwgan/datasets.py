@@ -24,3 +24,11 @@ def load_objects(dataset: str, table: pd.DataFrame, data_dir: str | Path = "data
 
         return list(objects_from_table(table, Path(data_dir) / "ycb" / "meshes"))
     raise ValueError(f"unknown dataset {dataset!r} (known: {', '.join(DATASETS)})")
+
+
+def load_split(dataset: str, split: str, data_dir: str | Path = "data") -> list[SceneObject]:
+    """Scene objects of one split ("train" | "test") of `data/<dataset>/objects.parquet`."""
+    from graspwgan.atomic import read_parquet
+
+    table = read_parquet(Path(data_dir) / dataset / "objects.parquet", f"{dataset} objects table")
+    return load_objects(dataset, table[table["split"] == split], data_dir)
