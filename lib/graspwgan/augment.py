@@ -6,8 +6,9 @@ re-rendered for the rotated object, never rotated as an image: the camera is not
 The N yaws of an object are evenly spaced, 2π/N apart; with `phase: random` the whole set is
 turned by a seeded per-object offset in [0, 2π/N). With the same N yaws for every object
 (`phase: zero`) the training set holds boxes at 16 headings only, 22.5° apart (8 distinct
-under the box's half-turn symmetry), and the generator met a test box up to 11° away from any
-heading it had seen: its box grasps lifted ~40% against ~90% for cylinders and spheres.
+under the box's half-turn symmetry), while a test box may sit 11° from all of them. (Within
+3 minutes of training the random phase made no measurable difference to the GAN, whose box
+grasps ignore the yaw altogether: docs/gan.md.)
 """
 
 from __future__ import annotations

@@ -11,8 +11,8 @@ in their CIFAR-10 runs; the weight average is Yazıcı et al. 2019): `lr_decay: 
 both learning rates by 1 − step/total_steps, and `ema_decay` > 0 keeps an exponential moving
 average of the generator's weights, which is what `generator.pt` holds. Its batch-norm
 statistics are re-estimated over training batches at export, because the running statistics
-of the live generator belong to other weights. Without them the generator's quality swings by
-±15 points of lift success from epoch to epoch (docs/gan.md).
+of the live generator belong to other weights. Without them one run's lift success swung
+between 36% and 64% from one evaluation to the next (docs/gan.md, run B).
 
 All randomness after initialisation (z, α) comes from one CPU `torch.Generator`, saved in
 each checkpoint with the optimiser states and the weight average; the data order of epoch e
