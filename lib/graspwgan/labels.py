@@ -119,18 +119,16 @@ def filter_stats(trials: pd.DataFrame, kept: pd.DataFrame, n_objects: int) -> di
 def primitive_labels(cfg: LabelConfig, params: Path) -> tuple[pd.DataFrame, dict]:
     """label@primitives: planner candidates of the training objects, best `top_k` kept
     (only those that lift in simulation, with `sim_filter`); and the filter's statistics."""
-    from graspwgan.atomic import read_parquet
     from graspwgan.config import load_section
+    from graspwgan.datasets import load_split
     from graspwgan.hand import HandConfig
     from graspwgan.planner import PlannerConfig
-    from graspwgan.primitives import objects_from_table
     from graspwgan.trial import SimulationConfig
 
     planner_cfg = load_section(params, "planner", PlannerConfig)
     sim_cfg = load_section(params, "simulation", SimulationConfig)
     hand_cfg = load_section(params, "hand", HandConfig)
-    objects = read_parquet("data/primitives/objects.parquet", "primitives objects table")
-    train = objects_from_table(objects[objects["split"] == "train"])
+    train = load_split("primitives", "train")
     candidates = planner_labels(train, planner_cfg)
     stats: dict = {"sim_filter": cfg.sim_filter, "objects": len(train)}
     if not cfg.sim_filter:
