@@ -110,12 +110,13 @@ stages:
         - lib/graspwgan/networks.py
         - lib/graspwgan/shard_data.py
         - lib/graspwgan/shards.py
+        - lib/graspwgan/heading.py
+        - lib/graspwgan/depth.py
         - data/shards/${item}
       params:
         - train.${item}
         - model
-        - camera.near
-        - camera.far
+        - camera
       outs:
         - models/${item}/generator.pt
         - models/${item}/critic.pt
@@ -189,6 +190,7 @@ stages:
       - lib/graspwgan/postures.py
       - lib/graspwgan/evaluation.py
       - lib/graspwgan/sampling.py
+      - lib/graspwgan/heading.py
       - lib/graspwgan/depth.py
       - lib/graspwgan/scene.py
       - lib/graspwgan/ycb.py
@@ -226,6 +228,7 @@ stages:
       - lib/graspwgan/postures.py
       - lib/graspwgan/evaluation.py
       - lib/graspwgan/sampling.py
+      - lib/graspwgan/heading.py
       - lib/graspwgan/depth.py
       - lib/graspwgan/scene.py
       - data/primitives/objects.parquet
@@ -257,6 +260,7 @@ stages:
       - lib/graspwgan/postures.py
       - lib/graspwgan/evaluation.py
       - lib/graspwgan/sampling.py
+      - lib/graspwgan/heading.py
       - lib/graspwgan/depth.py
       - data/primitives/objects.parquet
       - models/primitives/generator.pt

@@ -93,6 +93,10 @@ model:                 # generator and critic (graspwgan.networks), after the pa
     - [0.039, -0.077, 0.123]  # three_finger_precision
     - [0.034, -0.081, 0.127]  # all_finger_precision
     - [0.010, -0.084, 0.060]  # power
+  frame: world         # world (the paper's) | footprint: the networks see grasps turned by the
+                       # heading of the object's footprint, read off the depth image
+                       # (graspwgan.heading). Measured worse here: 58.7% vs 78.7% (docs/gan.md)
+  frame_table_margin: 0.004  # m; footprint: back-projected points below this are the table
   position_center: [0.0, 0.0, 0.08]  # m; network position = (grasp point - center) / half_extent
   position_half_extent: [0.15, 0.15, 0.15]  # m; generator position = tanh(.) in these units
 
@@ -108,6 +112,10 @@ train:                 # stage train@<dataset> (graspwgan.wgan): conditional WGA
     lr_decay: linear   # none | linear: both rates fall linearly to 0 over the run (Gulrajani)
     ema_decay: 0.995   # generator.pt holds this weight average of the generator (0 = off)
     bn_batches: 50     # training batches that re-estimate its batch-norm statistics
+    symmetry: none     # none | half_turn: every object looks the same turned by pi about its
+                       # vertical axis (true of the primitives), so each label is trained as one
+                       # of its twin pair; boxes alone 14% -> 65% in the footprint frame, all
+                       # shapes worse (docs/gan.md)
     seed: 0
     device: auto       # auto | cpu | cuda (auto = cuda when available)
     checkpoint_every: 1  # epochs between checkpoints (models/<dataset>/checkpoint.pt)
@@ -124,6 +132,7 @@ train:                 # stage train@<dataset> (graspwgan.wgan): conditional WGA
     lr_decay: linear
     ema_decay: 0.995
     bn_batches: 50
+    symmetry: none     # YCB objects have no general symmetry
     seed: 0
     device: auto
     checkpoint_every: 20

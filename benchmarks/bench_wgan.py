@@ -22,6 +22,7 @@ import torch
 from graspwgan.config import load_section
 from graspwgan.depth import CameraConfig
 from graspwgan.grasp import make_grasp
+from graspwgan.heading import HeadingFrame
 from graspwgan.networks import DepthRange, ModelConfig
 from graspwgan.sampling import sample_grasps
 from graspwgan.shard_data import ShardDataset
@@ -44,21 +45,23 @@ def synthetic_shards(out: Path, rows: int, rows_per_shard: int, near: float, far
         source=["bench"] * rows), out, rows_per_shard)
 
 
-def bench_training(shards: Path, model: ModelConfig, cfg: TrainConfig, depth: DepthRange,
+def bench_training(shards: Path, model: ModelConfig, cfg: TrainConfig, cam: CameraConfig,
                    streaming: bool) -> dict[str, float]:
     """Second epoch's figures (the first one pays for warm-up)."""
     limit = 1 if streaming else cfg.max_rows_in_memory
-    data = ShardDataset(shards, cfg.batch_size, cfg.seed, limit)
-    state = build_state(model, cfg, depth, torch.device("cpu"))
+    frame = HeadingFrame(model.frame, model.frame_table_margin, cam)
+    data = ShardDataset(shards, cfg.batch_size, cfg.seed, limit, frame)
+    state = build_state(model, cfg, DepthRange(cam.near, cam.far), torch.device("cpu"), cam)
     run_epoch(state, data, cfg, torch.device("cpu"))
     return run_epoch(state, data, cfg, torch.device("cpu"))
 
 
-def bench_sampling(model: ModelConfig, depth: DepthRange) -> tuple[float, float]:
+def bench_sampling(model: ModelConfig, cam: CameraConfig) -> tuple[float, float]:
     """(median latency in ms of 5 grasps for one image, grasps/s for 1,024 images x 10)."""
     from graspwgan.networks import Generator
 
-    generator = Generator(model, depth).eval()
+    depth = DepthRange(cam.near, cam.far)
+    generator = Generator(model, depth, cam).eval()
     one = np.full((1, 32, 32), depth.far, np.float32)
     sample_grasps(generator, one, 5)
     times = []
@@ -91,18 +94,17 @@ def main() -> None:
     if args.batch_size is not None:
         cfg = dataclasses.replace(cfg, batch_size=args.batch_size)
     cam = load_section(args.params, "camera", CameraConfig)
-    depth = DepthRange(cam.near, cam.far)
     with tempfile.TemporaryDirectory() as tmp:
         synthetic_shards(Path(tmp) / "bench", args.rows, args.rows // 4, cam.near, cam.far)
         for streaming in (False, True):
-            m = bench_training(Path(tmp) / "bench", model, cfg, depth, streaming)
+            m = bench_training(Path(tmp) / "bench", model, cfg, cam, streaming)
             mode = "streaming shards" if streaming else "in memory"
             print(f"training ({mode}, batch {cfg.batch_size}, n_critic {cfg.n_critic}, "
                   f"{args.threads} threads): {m['samples_per_s']:.0f} samples/s, data wait "
                   f"{100 * m['data_wait_fraction']:.1f}% (goal < 10%); paper-scale epoch "
                   f"({PAPER_ROWS} rows) ≈ {PAPER_ROWS / m['samples_per_s']:.0f} s, "
                   f"500 epochs ≈ {500 * PAPER_ROWS / m['samples_per_s'] / 3600:.1f} h")
-    latency, rate = bench_sampling(model, depth)
+    latency, rate = bench_sampling(model, cam)
     print(f"generation: 5 grasps for one image {latency:.2f} ms (median of 50); "
           f"1,024 images x 10 grasps: {rate:,.0f} grasps/s (goal >= 10,000)")
 

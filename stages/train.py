@@ -10,6 +10,7 @@ import typer
 
 from graspwgan.config import load_section
 from graspwgan.depth import CameraConfig
+from graspwgan.heading import HeadingFrame
 from graspwgan.networks import DepthRange, ModelConfig
 from graspwgan.progress import console, make_progress, summary
 from graspwgan.shard_data import ShardDataset
@@ -23,8 +24,9 @@ def main(dataset: str = "primitives", params: Path = Path("params.yaml")) -> Non
     train_cfg = load_section(params, f"train.{dataset}", TrainConfig)
     model_cfg = load_section(params, "model", ModelConfig)
     cam = load_section(params, "camera", CameraConfig)
+    frame = HeadingFrame(model_cfg.frame, model_cfg.frame_table_margin, cam)
     data = ShardDataset(Path("data/shards") / dataset, train_cfg.batch_size, train_cfg.seed,
-                        train_cfg.max_rows_in_memory)
+                        train_cfg.max_rows_in_memory, frame)
     out = Path("models") / dataset
     with make_progress() as progress:
         task = progress.add_task(f"train@{dataset}", total=train_cfg.epochs)
@@ -34,7 +36,7 @@ def main(dataset: str = "primitives", params: Path = Path("params.yaml")) -> Non
                 f"train@{dataset} W={m['wasserstein']:.3f} GP={m['gradient_penalty']:.3f}"))
 
         result = train(data, model_cfg, train_cfg, DepthRange(cam.near, cam.far), out,
-                       live_dir=Path("reports/train") / dataset, on_epoch=on_epoch)
+                       camera=cam, live_dir=Path("reports/train") / dataset, on_epoch=on_epoch)
     console.print(result.note)
     last = result.history[-1]
     if result.epochs_run == 0:

@@ -25,13 +25,15 @@ penalty).
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import Any, Literal
 
 import torch
 from torch import nn
 
 from graspwgan.config import ConfigError, bounded, from_dict
+from graspwgan.depth import CameraConfig
 from graspwgan.grasp import GRASP_DIM, GRASP_TYPES, TYPE
+from graspwgan.heading import HeadingFrame, half_turn_representative, turn_about_z
 
 DEPTH_SIDE = 32
 DEPTH_PIXELS = DEPTH_SIDE * DEPTH_SIDE
@@ -51,6 +53,8 @@ class ModelConfig:
     position_center: tuple[float, ...] = field(metadata=bounded(length=3))
     position_half_extent: tuple[float, ...] = field(metadata=bounded(gt=0, length=3))
     grasp_points: tuple[tuple[float, ...], ...] = field(metadata=bounded(length=len(GRASP_TYPES)))
+    frame: Literal["world", "footprint"] = "world"  # graspwgan.heading; saved models before: world
+    frame_table_margin: float = field(default=0.004, metadata=bounded(ge=0))
 
     def __post_init__(self) -> None:
         for name, point in zip(GRASP_TYPES, self.grasp_points, strict=True):
@@ -85,15 +89,28 @@ def normalise_depth(depth: torch.Tensor, rng: DepthRange) -> torch.Tensor:
     return scaled.clamp(-1.0, 1.0)
 
 
-def to_network_space(grasps: torch.Tensor, cfg: ModelConfig) -> torch.Tensor:
-    """Grasps in metres → the space the networks see (grasp point, centred and scaled)."""
+def to_network_space(grasps: torch.Tensor, cfg: ModelConfig,
+                     heading: torch.Tensor | None = None, half_turn: bool = False
+                     ) -> torch.Tensor:
+    """Grasps in metres → the space the networks see (grasp point, centred and scaled).
+
+    With `heading` (N,), each grasp is first turned by −heading about the world z axis: the
+    frame of `model.frame: footprint` (graspwgan.heading). With `half_turn`, it is then
+    replaced by its half-turn representative (train.<dataset>.symmetry; the inverse below
+    returns that representative).
+    """
+    if heading is not None:
+        grasps = turn_about_z(grasps, -heading)
+    if half_turn:
+        grasps = half_turn_representative(grasps)
     centre, half, point = _position_affine(grasps, cfg)
     grasp_point = grasps[:, :3] + rotate(grasps[:, 3:7], point)
     return torch.cat([(grasp_point - centre) / half, grasps[:, 3:]], dim=1)
 
 
-def from_network_space(grasps: torch.Tensor, cfg: ModelConfig) -> torch.Tensor:
-    """Inverse of `to_network_space`: the palm origin back in metres.
+def from_network_space(grasps: torch.Tensor, cfg: ModelConfig,
+                       heading: torch.Tensor | None = None) -> torch.Tensor:
+    """Inverse of `to_network_space`: the palm origin back in metres (and in the world frame).
 
     The point is that of the most probable type in both directions, so the map is exactly
     invertible for soft (generated) types too, and the grasp executed, whose type is that
@@ -101,7 +118,8 @@ def from_network_space(grasps: torch.Tensor, cfg: ModelConfig) -> torch.Tensor:
     """
     centre, half, point = _position_affine(grasps, cfg)
     palm = grasps[:, :3] * half + centre - rotate(grasps[:, 3:7], point)
-    return torch.cat([palm, grasps[:, 3:]], dim=1)
+    world = torch.cat([palm, grasps[:, 3:]], dim=1)
+    return world if heading is None else turn_about_z(world, heading)
 
 
 def rotate(quat: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
@@ -157,11 +175,17 @@ def _mlp(sizes: list[int], slope: float, batch_norm: bool) -> nn.Sequential:
 
 
 class Generator(nn.Module):
-    """(z, depth) → grasp in network space; `encode` once per image, `decode` per latent."""
+    """(z, depth) → grasp in network space; `encode` once per image, `decode` per latent.
 
-    def __init__(self, cfg: ModelConfig, depth_range: DepthRange) -> None:
+    `frame` reads each image's heading (the camera is needed for `model.frame: footprint`);
+    sampling turns the decoded grasps by it (graspwgan.sampling).
+    """
+
+    def __init__(self, cfg: ModelConfig, depth_range: DepthRange,
+                 camera: CameraConfig | None = None) -> None:
         super().__init__()
-        self.cfg, self.depth_range = cfg, depth_range
+        self.cfg, self.depth_range, self.camera = cfg, depth_range, camera
+        self.frame = HeadingFrame(cfg.frame, cfg.frame_table_margin, camera)
         self.encoder = DepthEncoder(cfg, depth_range, batch_norm=True)
         sizes = [cfg.latent_dim + cfg.depth_features, *cfg.generator_hidden]
         self.body = _mlp(sizes, cfg.leaky_slope, batch_norm=True)
@@ -203,16 +227,21 @@ class Critic(nn.Module):
         return self.head(grasps, self.encode(depth))
 
 
-def network_config(cfg: ModelConfig, depth_range: DepthRange) -> dict[str, Any]:
+def network_config(cfg: ModelConfig, depth_range: DepthRange,
+                   camera: CameraConfig | None = None) -> dict[str, Any]:
     """The plain-dict config embedded in saved models (loadable with `weights_only=True`)."""
     return {"model": asdict(cfg), "near": depth_range.near, "far": depth_range.far,
-            "grasp_types": list(GRASP_TYPES)}
+            "grasp_types": list(GRASP_TYPES),
+            "camera": None if camera is None else asdict(camera)}
 
 
-def configs_from_dict(data: dict[str, Any]) -> tuple[ModelConfig, DepthRange]:
+def configs_from_dict(data: dict[str, Any]
+                      ) -> tuple[ModelConfig, DepthRange, CameraConfig | None]:
     """Inverse of `network_config`, validated like params.yaml."""
     try:
         model = from_dict(ModelConfig, data["model"], "model")
-        return model, DepthRange(float(data["near"]), float(data["far"]))
+        camera = data.get("camera")
+        return (model, DepthRange(float(data["near"]), float(data["far"])),
+                None if camera is None else from_dict(CameraConfig, camera, "camera"))
     except KeyError as exc:
         raise ConfigError(f"saved model config lacks {exc.args[0]!r}") from exc

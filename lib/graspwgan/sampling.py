@@ -39,8 +39,8 @@ def load_generator(model_dir: str | Path) -> tuple[Generator, dict[str, Any]]:
     payload = torch.load(path, map_location="cpu", weights_only=True)
     if payload.get("format") != MODEL_FORMAT.format(kind="generator"):
         raise ValueError(f"{path} is not a graspwgan generator (format {payload.get('format')!r})")
-    model_cfg, depth_range = configs_from_dict(payload["config"])
-    generator = Generator(model_cfg, depth_range)
+    model_cfg, depth_range, camera = configs_from_dict(payload["config"])
+    generator = Generator(model_cfg, depth_range, camera)
     generator.load_state_dict(payload["state_dict"])
     generator.eval()
     return generator, payload["config"]
@@ -79,7 +79,8 @@ def sample_grasps(generator: Generator, depth_images: np.ndarray, n_per_image: i
 
     `depth_images` are in metres. Without `z`, latents are U[-1,1]^latent_dim from `seed`;
     with `z` ((n, latent_dim) shared by all images, or (B, n, latent_dim)), `n_per_image` is
-    taken from it — e.g. a latent grid for the paper's Fig. 3.
+    taken from it — e.g. a latent grid for the paper's Fig. 3. The grasps come back in the world
+    frame: turned by each image's heading when the generator has one (`model.frame`).
     """
     depth = _depth_tensor(depth_images)
     dim = generator.cfg.latent_dim
@@ -88,13 +89,16 @@ def sample_grasps(generator: Generator, depth_images: np.ndarray, n_per_image: i
         raise ValueError(f"n_per_image must be >= 1, got {n}")
     latents = _latents(len(depth), n, dim, seed, z).reshape(-1, dim)
     generator = generator.to(device).eval()
+    heading = torch.from_numpy(generator.frame.headings(depth.numpy())).repeat_interleave(n)
+    turn = generator.frame.kind != "world"
     out = torch.empty(len(latents), GRASP_DIM)
     with torch.inference_mode():
         features = generator.encode(depth.to(device)).repeat_interleave(n, dim=0)
         for start in range(0, len(latents), CHUNK_ROWS):
             sl = slice(start, start + CHUNK_ROWS)
             grasps = generator.decode(latents[sl].to(device), features[sl])
-            out[sl] = from_network_space(grasps, generator.cfg).cpu()
+            out[sl] = from_network_space(grasps, generator.cfg,
+                                         heading[sl].to(device) if turn else None).cpu()
     grasps = out.numpy().astype(np.float64).reshape(len(depth), n, GRASP_DIM)
     grasps[..., QUAT] = quat_canonical(grasps[..., QUAT])  # exact unit length in float64
     return grasps

@@ -9,6 +9,10 @@ would have.
 
 Batches have exactly `batch_size` rows; the remainder of an epoch (fewer than `batch_size`
 rows) is dropped, because batch norm and the critic/generator step pairing expect full batches.
+
+With a heading frame (`model.frame: footprint`), each row's heading is read off its depth image
+when its shard is loaded (~0.5 ms a row; once for in-memory data, in the reader thread when
+streaming) and comes with the batch.
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ import numpy as np
 import pyarrow.parquet as pq
 
 from graspwgan.grasp import GRASP_DIM
+from graspwgan.heading import HeadingFrame
 from graspwgan.shards import DEPTH_PIXELS, SHARD_SCHEMA, read_shard_arrays, shard_paths
 
 
@@ -33,6 +38,7 @@ class ShardDataError(ValueError):
 class Batch:
     depth: np.ndarray  # (B, 1024) float32, metres
     grasp: np.ndarray  # (B, 11) float32, contract form (metres, unit q, one-hot)
+    heading: np.ndarray | None = None  # (B,) float32 rad, with a heading frame
 
 
 def epoch_rng(seed: int, epoch: int) -> np.random.Generator:
@@ -71,7 +77,7 @@ class ShardDataset:
     """Shuffled fixed-size batches over all shards of one dataset directory."""
 
     def __init__(self, shard_dir: str | Path, batch_size: int, seed: int,
-                 max_rows_in_memory: int) -> None:
+                 max_rows_in_memory: int, frame: HeadingFrame | None = None) -> None:
         shard_dir = Path(shard_dir)
         if not shard_dir.is_dir():
             raise FileNotFoundError(f"shard directory {shard_dir} does not exist: run augment")
@@ -84,12 +90,19 @@ class ShardDataset:
             raise ShardDataError(f"{shard_dir}: {self.num_rows} rows, fewer than one batch "
                                  f"of {batch_size}")
         self.batch_size, self.seed = batch_size, seed
+        self.frame = frame if frame is not None and frame.kind != "world" else None
         self.streaming = self.num_rows > max_rows_in_memory
         self._arrays = None if self.streaming else self._load_all()
 
-    def _load_all(self) -> tuple[np.ndarray, np.ndarray]:
-        parts = [load_shard(p) for p in self.paths]
-        return (np.concatenate([d for d, _ in parts]), np.concatenate([g for _, g in parts]))
+    def _load(self, path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        depth, grasp = load_shard(path)
+        return depth, grasp, None if self.frame is None else self.frame.headings(depth)
+
+    def _load_all(self) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        parts = [self._load(p) for p in self.paths]
+        headings = None if self.frame is None else np.concatenate([h for *_, h in parts])
+        return (np.concatenate([d for d, _, _ in parts]),
+                np.concatenate([g for _, g, _ in parts]), headings)
 
     def __len__(self) -> int:
         """Batches per epoch."""
@@ -104,11 +117,11 @@ class ShardDataset:
         """The batches of epoch `epoch` (0-based), in an order fixed by (seed, epoch)."""
         rng = epoch_rng(self.seed, epoch)
         if self._arrays is not None:
-            depth, grasp = self._arrays
+            depth, grasp, heading = self._arrays
             order = rng.permutation(self.num_rows)
             for i in range(len(self)):
                 idx = np.sort(order[i * self.batch_size:(i + 1) * self.batch_size])
-                yield Batch(depth[idx], grasp[idx])
+                yield Batch(depth[idx], grasp[idx], None if heading is None else heading[idx])
         else:
             yield from self._stream(rng)
 
@@ -116,22 +129,26 @@ class ShardDataset:
         """Shard by shard; the next shard is read in a thread while this one is trained on."""
         carry_d = np.empty((0, DEPTH_PIXELS), np.float32)
         carry_g = np.empty((0, GRASP_DIM), np.float32)
+        carry_h = np.empty(0, np.float32)
         order = rng.permutation(len(self.paths))
         emitted = 0
         with ThreadPoolExecutor(max_workers=1) as pool:
-            pending = pool.submit(load_shard, self.paths[order[0]])
+            pending = pool.submit(self._load, self.paths[order[0]])
             for j in range(len(order)):
-                depth, grasp = pending.result()
+                depth, grasp, heading = pending.result()
                 if j + 1 < len(order):
-                    pending = pool.submit(load_shard, self.paths[order[j + 1]])
+                    pending = pool.submit(self._load, self.paths[order[j + 1]])
                 rows = rng.permutation(len(depth))
                 carry_d = np.concatenate([carry_d, depth[rows]])
                 carry_g = np.concatenate([carry_g, grasp[rows]])
+                if heading is not None:
+                    carry_h = np.concatenate([carry_h, heading[rows]])
                 n_full = len(carry_d) // self.batch_size
                 for i in range(n_full):
                     sl = slice(i * self.batch_size, (i + 1) * self.batch_size)
-                    yield Batch(carry_d[sl], carry_g[sl])
+                    yield Batch(carry_d[sl], carry_g[sl], carry_h[sl] if self.frame else None)
                 emitted += n_full
                 carry_d = carry_d[n_full * self.batch_size:]
                 carry_g = carry_g[n_full * self.batch_size:]
+                carry_h = carry_h[n_full * self.batch_size:]
         assert emitted == len(self), "streaming produced a different number of batches"

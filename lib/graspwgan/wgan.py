@@ -14,6 +14,11 @@ statistics are re-estimated over training batches at export, because the running
 of the live generator belong to other weights. Without them one run's lift success swung
 between 36% and 64% from one evaluation to the next (docs/gan.md, run B).
 
+Two options change the frame the labels are learnt in, both off by default: `model.frame:
+footprint` turns them by the heading read off each image, and `symmetry: half_turn` trains
+each as one of its twin pair on a half-turn symmetric object (graspwgan.heading; measured in
+docs/gan.md).
+
 All randomness after initialisation (z, α) comes from one CPU `torch.Generator`, saved in
 each checkpoint with the optimiser states and the weight average; the data order of epoch e
 depends only on (seed, e). A run resumed from a checkpoint therefore continues bit for bit on
@@ -34,6 +39,7 @@ import torch
 
 from graspwgan.atomic import atomic_file
 from graspwgan.config import bounded
+from graspwgan.depth import CameraConfig
 from graspwgan.networks import (
     MODEL_FORMAT,
     Critic,
@@ -70,6 +76,9 @@ class TrainConfig:
     lr_decay: Literal["none", "linear"] = "none"
     ema_decay: float = field(default=0.0, metadata=bounded(ge=0, lt=1))
     bn_batches: int = field(default=50, metadata=bounded(ge=1))  # EMA export: BN re-estimate
+    # half_turn: every object of the dataset looks the same turned by π about its vertical
+    # axis (primitives), so each label is trained as its half-turn representative
+    symmetry: Literal["none", "half_turn"] = "none"
 
 
 @dataclass
@@ -121,10 +130,10 @@ def uniform_latent(n: int, dim: int, rng: torch.Generator, device: torch.device)
 
 
 def build_state(model_cfg: ModelConfig, train_cfg: TrainConfig, depth_range: DepthRange,
-                device: torch.device) -> TrainState:
+                device: torch.device, camera: CameraConfig | None = None) -> TrainState:
     """Freshly initialised networks and optimisers, seeded from `train.seed`."""
     torch.manual_seed(train_cfg.seed)
-    generator = Generator(model_cfg, depth_range).to(device)
+    generator = Generator(model_cfg, depth_range, camera).to(device)
     critic = Critic(model_cfg, depth_range).to(device)
     betas = (train_cfg.beta1, train_cfg.beta2)
     noise = torch.Generator().manual_seed(train_cfg.seed + 1)
@@ -223,7 +232,9 @@ def run_epoch(state: TrainState, data: ShardDataset, cfg: TrainConfig,
         t0 = time.perf_counter()
         batch = next(batches)
         depth = torch.from_numpy(batch.depth).to(device)
-        real = to_network_space(torch.from_numpy(batch.grasp).to(device), state.generator.cfg)
+        heading = None if batch.heading is None else torch.from_numpy(batch.heading).to(device)
+        real = to_network_space(torch.from_numpy(batch.grasp).to(device), state.generator.cfg,
+                                heading, half_turn=cfg.symmetry == "half_turn")
         wait += time.perf_counter() - t0
         set_learning_rate(state, cfg, cfg.epochs * len(data))
         for key, value in critic_step(state, depth, real, cfg).items():
@@ -244,12 +255,12 @@ def run_epoch(state: TrainState, data: ShardDataset, cfg: TrainConfig,
 
 
 def resume_key(model_cfg: ModelConfig, train_cfg: TrainConfig, depth_range: DepthRange,
-               data: ShardDataset) -> dict[str, Any]:
+               data: ShardDataset, camera: CameraConfig | None = None) -> dict[str, Any]:
     """What must match for a checkpoint to be continued (JSON-normalised for comparison)."""
     fixed = {"epochs"} if train_cfg.lr_decay != "none" else set()
     train = {k: v for k, v in asdict(train_cfg).items()
              if k not in RESUMABLE_CHANGES or k in fixed}
-    key = {"network": network_config(model_cfg, depth_range), "train": train,
+    key = {"network": network_config(model_cfg, depth_range, camera), "train": train,
            "data": data.fingerprint()}
     return json.loads(json.dumps(key))
 
@@ -292,7 +303,8 @@ def try_resume(state: TrainState, path: Path, key: dict[str, Any], epochs: int) 
 def save_model(module: Generator | Critic, kind: str, path: Path, epochs: int) -> None:
     """A self-contained model file: weights plus the config needed to rebuild the network."""
     payload = {"format": MODEL_FORMAT.format(kind=kind), "epochs_trained": epochs,
-               "config": network_config(module.cfg, module.depth_range),
+               "config": network_config(module.cfg, module.depth_range,
+                                        getattr(module, "camera", None)),
                "state_dict": {k: v.cpu() for k, v in module.state_dict().items()}}
     with atomic_file(path) as tmp:
         torch.save(payload, tmp)
@@ -339,12 +351,20 @@ class _Metrics:
 
 
 def train(data: ShardDataset, model_cfg: ModelConfig, train_cfg: TrainConfig,
-          depth_range: DepthRange, out_dir: str | Path, *, live_dir: str | Path | None = None,
+          depth_range: DepthRange, out_dir: str | Path, *, camera: CameraConfig | None = None,
+          live_dir: str | Path | None = None,
           on_epoch: Callable[[int, dict[str, float]], None] | None = None) -> TrainResult:
-    """Train (or resume) and write `generator.pt`, `critic.pt` and `checkpoint.pt` in out_dir."""
+    """Train (or resume) and write `generator.pt`, `critic.pt` and `checkpoint.pt` in out_dir.
+
+    `data` must read headings with the generator's frame (`ShardDataset(frame=...)`).
+    """
     out_dir, device = Path(out_dir), resolve_device(train_cfg.device)
-    state = build_state(model_cfg, train_cfg, depth_range, device)
-    key, ckpt_path = resume_key(model_cfg, train_cfg, depth_range, data), out_dir / "checkpoint.pt"
+    state = build_state(model_cfg, train_cfg, depth_range, device, camera)
+    if state.generator.frame.kind != "world" and data.frame != state.generator.frame:
+        raise ValueError(f"model.frame is {model_cfg.frame!r} but the training data reads "
+                         f"headings with {data.frame}: pass ShardDataset(frame=...) the same")
+    key = resume_key(model_cfg, train_cfg, depth_range, data, camera)
+    ckpt_path = out_dir / "checkpoint.pt"
     note = try_resume(state, ckpt_path, key, train_cfg.epochs)
     resumed_from = state.epoch if note.startswith("resumed") else None
     metrics_log = _Metrics(Path(live_dir) if live_dir else None, state.history)

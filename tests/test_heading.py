@@ -1,0 +1,136 @@
+"""The footprint heading frame: read off depth images, applied to grasps, kept by the model."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from test_wgan import DEPTH, MODEL, TRAIN, write_toy_shards
+
+from graspwgan.depth import CameraConfig, render_depth
+from graspwgan.heading import (
+    HeadingFrame,
+    footprint_heading,
+    half_turn_representative,
+    turn_about_z,
+)
+from graspwgan.networks import Generator, from_network_space, to_network_space
+from graspwgan.rotations import quat_about_z, quat_canonical, quat_mul, quat_to_mat, rot_z
+from graspwgan.sampling import load_generator, sample_grasps
+from graspwgan.scene import PrimitiveObject
+from graspwgan.shard_data import ShardDataset
+from graspwgan.wgan import save_model, train
+
+BOX = PrimitiveObject("box", "box", (0.09, 0.05, 0.08), mass=0.1, friction=1.0)
+LYING = PrimitiveObject("cyl", "cylinder", (0.06, 0.06, 0.15), mass=0.1, friction=1.0)
+
+
+def _angle_error(a: float, b: float, period: float = np.pi) -> float:
+    return abs((a - b + period / 2) % period - period / 2)
+
+
+def test_box_heading_is_its_long_side_modulo_a_half_turn(camera: CameraConfig) -> None:
+    yaws = np.linspace(-np.pi, np.pi, 37)
+    headings = [footprint_heading(render_depth(BOX, camera, y), camera, 0.004) for y in yaws]
+    errors = np.degrees([_angle_error(h, y) for h, y in zip(headings, yaws, strict=True)])
+    assert all(0.0 <= h < np.pi for h in headings)
+    assert np.median(errors) < 0.5 and errors.max() < 6.0, errors  # 9 cm side: the long one
+
+
+def test_box_heading_turns_with_the_box_whichever_side_is_longer(camera: CameraConfig) -> None:
+    wide = dataclasses.replace(BOX, size=(0.05, 0.09, 0.08))
+    heading = footprint_heading(render_depth(wide, camera, 0.7), camera, 0.004)
+    assert _angle_error(heading, 0.7 + np.pi / 2) < np.radians(2.0)
+
+
+def test_empty_image_has_heading_zero(camera: CameraConfig) -> None:
+    assert footprint_heading(np.full((32, 32), camera.far), camera, 0.004) == 0.0
+
+
+def test_turn_about_z_matches_the_rotation_helpers() -> None:
+    rng = np.random.default_rng(0)
+    grasps = rng.normal(size=(6, 11))
+    grasps[:, 3:7] /= np.linalg.norm(grasps[:, 3:7], axis=1, keepdims=True)
+    angles = rng.uniform(-np.pi, np.pi, 6)
+    turned = turn_about_z(torch.tensor(grasps), torch.tensor(angles)).numpy()
+    for g, a, t in zip(grasps, angles, turned, strict=True):
+        assert np.allclose(t[:3], rot_z(a) @ g[:3])
+        assert np.allclose(t[3:7], quat_canonical(quat_mul(quat_about_z(a), g[3:7])))
+        assert np.array_equal(t[7:], g[7:])
+
+
+def test_network_space_with_heading_round_trips() -> None:
+    rng = np.random.default_rng(1)
+    grasps = np.concatenate([rng.uniform(-0.1, 0.1, (8, 3)),
+                             quat_canonical(rng.normal(size=(8, 4))),
+                             np.eye(4)[rng.integers(0, 4, 8)]], axis=1)
+    heading = torch.tensor(rng.uniform(0, np.pi, 8))
+    net = to_network_space(torch.tensor(grasps), MODEL, heading)
+    assert not torch.allclose(net, to_network_space(torch.tensor(grasps), MODEL))
+    assert np.allclose(from_network_space(net, MODEL, heading).numpy(), grasps)
+
+
+def test_footprint_generator_samples_turn_with_the_image_heading(camera: CameraConfig,
+                                                                 tmp_path: Path) -> None:
+    torch.manual_seed(0)
+    world = Generator(MODEL, DEPTH)
+    footprint = Generator(dataclasses.replace(MODEL, frame="footprint"), DEPTH, camera)
+    footprint.load_state_dict(world.state_dict())
+    save_model(footprint, "generator", tmp_path / "generator.pt", epochs=0)
+    loaded, config = load_generator(tmp_path)
+    assert loaded.frame == footprint.frame and config["camera"]["fovy_deg"] == camera.fovy_deg
+    images = np.stack([render_depth(BOX, camera, 0.9), render_depth(LYING, camera, -0.4)])
+    headings = loaded.frame.headings(images)
+    assert abs(headings[0] - 0.9) < np.radians(2.0)
+    turned = sample_grasps(loaded, images, n_per_image=5, seed=3)
+    plain = sample_grasps(world, images, n_per_image=5, seed=3)
+    for k in range(2):
+        expect = turn_about_z(torch.tensor(plain[k]), torch.full((5,), float(headings[k])))
+        assert np.allclose(turned[k], expect.numpy(), atol=1e-6)
+
+
+def test_a_world_frame_model_file_without_camera_still_loads(tmp_path: Path) -> None:
+    save_model(Generator(MODEL, DEPTH), "generator", tmp_path / "generator.pt", epochs=0)
+    payload = torch.load(tmp_path / "generator.pt", weights_only=True)
+    del payload["config"]["camera"], payload["config"]["model"]["frame"]
+    torch.save(payload, tmp_path / "generator.pt")
+    assert load_generator(tmp_path)[0].frame.kind == "world"
+
+
+def test_footprint_frame_needs_a_camera() -> None:
+    with pytest.raises(ValueError, match="camera"):
+        Generator(dataclasses.replace(MODEL, frame="footprint"), DEPTH)
+
+
+def test_training_reads_headings_with_the_models_frame(camera: CameraConfig,
+                                                       tmp_path: Path) -> None:
+    shards = write_toy_shards(tmp_path / "toy", per_image=40)
+    model = dataclasses.replace(MODEL, frame="footprint")
+    frame = HeadingFrame("footprint", 0.004, camera)
+    data = ShardDataset(shards, TRAIN.batch_size, 0, 10_000, frame)
+    batch = next(iter(data.epoch(0)))
+    assert batch.heading is not None
+    assert np.array_equal(batch.heading, frame.headings(batch.depth))
+    with pytest.raises(ValueError, match="headings"):
+        train(ShardDataset(shards, TRAIN.batch_size, 0, 10_000), model, TRAIN, DEPTH,
+              tmp_path / "out", camera=camera)
+    train(data, model, TRAIN, DEPTH, tmp_path / "out", camera=camera)
+    assert load_generator(tmp_path / "out")[0].frame == frame
+
+
+def test_a_grasp_and_its_half_turned_twin_share_one_representative() -> None:
+    rng = np.random.default_rng(2)
+    grasps = np.concatenate([rng.uniform(-0.1, 0.1, (50, 3)),
+                             quat_canonical(rng.normal(size=(50, 4))),
+                             np.eye(4)[rng.integers(0, 4, 50)]], axis=1)
+    g = torch.tensor(grasps)
+    twin = turn_about_z(g, torch.full((50,), np.pi))
+    rep, rep_twin = half_turn_representative(g), half_turn_representative(twin)
+    assert torch.allclose(rep, rep_twin)
+    assert np.all(quat_to_mat(rep[:, 3:7].numpy())[:, 1, 2] >= 0)  # palm z into y >= 0
+    is_self = torch.isclose(rep, g).all(1)
+    assert is_self.any() and (~is_self).any()
+    assert torch.allclose(rep[~is_self], twin[~is_self])
