@@ -59,6 +59,15 @@ def ray_directions(cam: CameraConfig) -> np.ndarray:
     return dirs.reshape(-1, 3)
 
 
+def object_points(depth_images: np.ndarray, cam: CameraConfig,
+                  table_margin: float) -> tuple[np.ndarray, np.ndarray]:
+    """Back-projected world points (B, H*W, 3) of images (B, H, W) or (B, H*W), and the mask
+    (B, H*W) of those on the object: hits short of `far` and above `table_margin`."""
+    depth = np.asarray(depth_images, dtype=np.float64).reshape(len(depth_images), -1)
+    points = np.asarray(cam.pos) + ray_directions(cam)[None] * depth[..., None]
+    return points, (depth < cam.far - 1e-6) & (points[..., 2] > table_margin)
+
+
 class DepthRenderer:
     """Renders depth images of one compiled scene; reuses its buffers across calls."""
 

@@ -27,7 +27,7 @@ import numpy as np
 import torch
 from scipy.spatial import ConvexHull, QhullError
 
-from graspwgan.depth import CameraConfig, ray_directions
+from graspwgan.depth import CameraConfig, object_points
 
 FRAMES = ("world", "footprint")
 
@@ -57,18 +57,13 @@ class HeadingFrame:
 def footprint_headings(depth_images: np.ndarray, cam: CameraConfig,
                        table_margin: float) -> np.ndarray:
     """`footprint_heading` of each image; the back-projection is done for all at once."""
-    depth = np.asarray(depth_images, dtype=np.float64).reshape(len(depth_images), -1)
-    points = np.asarray(cam.pos) + ray_directions(cam)[None] * depth[..., None]
-    keep = (depth < cam.far - 1e-6) & (points[..., 2] > table_margin)
+    points, keep = object_points(depth_images, cam, table_margin)
     return np.array([_long_side_angle(p[k, :2]) for p, k in zip(points, keep, strict=True)],
                     dtype=np.float32)
 
 
 def footprint_heading(depth: np.ndarray, cam: CameraConfig, table_margin: float) -> float:
-    """Angle in [0, π) of the long side of the object's footprint; 0 without a footprint.
-
-    The object points are those of `superquadric.point_cloud`: hits short of `far` above
-    `table_margin`."""
+    """Angle in [0, π) of the long side of the object's footprint; 0 without a footprint."""
     return float(footprint_headings(np.asarray(depth)[None], cam, table_margin)[0])
 
 

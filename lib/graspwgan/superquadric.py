@@ -16,7 +16,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from graspwgan.config import bounded
-from graspwgan.depth import CameraConfig, ray_directions
+from graspwgan.depth import CameraConfig, object_points
 from graspwgan.scene import PrimitiveObject
 
 
@@ -72,10 +72,8 @@ class Superquadric:
 
 def point_cloud(depth: np.ndarray, cam: CameraConfig, table_margin: float) -> np.ndarray:
     """World-frame points (N, 3) of the object's visible surface (misses and table dropped)."""
-    d = np.asarray(depth, dtype=np.float64).ravel()
-    pts = np.asarray(cam.pos) + ray_directions(cam) * d[:, None]
-    keep = (d < cam.far - 1e-6) & (pts[:, 2] > table_margin)
-    return pts[keep]
+    points, keep = object_points(np.asarray(depth)[None], cam, table_margin)
+    return points[0][keep[0]]
 
 
 def _residuals(x: np.ndarray, pts: np.ndarray) -> np.ndarray:
