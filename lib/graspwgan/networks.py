@@ -184,7 +184,7 @@ class Generator(nn.Module):
     def __init__(self, cfg: ModelConfig, depth_range: DepthRange,
                  camera: CameraConfig | None = None) -> None:
         super().__init__()
-        self.cfg, self.depth_range, self.camera = cfg, depth_range, camera
+        self.cfg, self.depth_range = cfg, depth_range
         self.frame = HeadingFrame(cfg.frame, cfg.frame_table_margin, camera)
         self.encoder = DepthEncoder(cfg, depth_range, batch_norm=True)
         sizes = [cfg.latent_dim + cfg.depth_features, *cfg.generator_hidden]

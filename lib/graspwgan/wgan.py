@@ -302,9 +302,9 @@ def try_resume(state: TrainState, path: Path, key: dict[str, Any], epochs: int) 
 
 def save_model(module: Generator | Critic, kind: str, path: Path, epochs: int) -> None:
     """A self-contained model file: weights plus the config needed to rebuild the network."""
+    camera = module.frame.camera if isinstance(module, Generator) else None
     payload = {"format": MODEL_FORMAT.format(kind=kind), "epochs_trained": epochs,
-               "config": network_config(module.cfg, module.depth_range,
-                                        getattr(module, "camera", None)),
+               "config": network_config(module.cfg, module.depth_range, camera),
                "state_dict": {k: v.cpu() for k, v in module.state_dict().items()}}
     with atomic_file(path) as tmp:
         torch.save(payload, tmp)
