@@ -93,16 +93,13 @@ model:                 # generator and critic (graspwgan.networks), after the pa
     - [0.039, -0.077, 0.123]  # three_finger_precision
     - [0.034, -0.081, 0.127]  # all_finger_precision
     - [0.010, -0.084, 0.060]  # power
-  frame: world         # world (the paper's) | footprint: the networks see grasps turned by the
-                       # heading of the object's footprint, read off the depth image
-                       # (graspwgan.heading). Measured worse here: 58.7% vs 78.7% (docs/gan.md)
-  frame_table_margin: 0.004  # m; footprint: back-projected points below this are the table
+  frame_table_margin: 0.004  # m; train.<dataset>.frame footprint: points below this are the table
   position_center: [0.0, 0.0, 0.08]  # m; network position = (grasp point - center) / half_extent
   position_half_extent: [0.15, 0.15, 0.15]  # m; generator position = tanh(.) in these units
 
 train:                 # stage train@<dataset> (graspwgan.wgan): conditional WGAN-GP, per dataset
   primitives:
-    epochs: 80         # ~7 min on 2 CPU cores for the default 600 objects; paper: 500
+    epochs: 160        # ~13 min on 2 CPU cores for the default 600 objects; paper: 500
     batch_size: 32     # 4x the generator steps of 128 per epoch: what the CPU budget lacks
     lr: 2.0e-4         # Adam, generator and critic (paper/Gulrajani: 1e-4; docs/gan.md)
     beta1: 0.5
@@ -112,10 +109,17 @@ train:                 # stage train@<dataset> (graspwgan.wgan): conditional WGA
     lr_decay: linear   # none | linear: both rates fall linearly to 0 over the run (Gulrajani)
     ema_decay: 0.995   # generator.pt holds this weight average of the generator (0 = off)
     bn_batches: 50     # training batches that re-estimate its batch-norm statistics
-    symmetry: none     # none | half_turn: every object looks the same turned by pi about its
+    frame: footprint   # world (the paper's) | footprint: the networks see grasps turned by the
+                       # heading of the object's footprint, read off the depth image
+                       # (graspwgan.heading); the generator file keeps it
+    symmetry: half_turn  # none | half_turn: every object looks the same turned by pi about its
                        # vertical axis (true of the primitives), so each label is trained as one
-                       # of its twin pair; boxes alone 14% -> 65% in the footprint frame, all
-                       # shapes worse (docs/gan.md)
+                       # of its twin pair
+    best_of_many_weight: 5.0   # generator loss += this x the distance from each real grasp to
+                       # the nearest of samples_per_image samples of its image (0: the paper's)
+    nearest_label_weight: 5.0  # ... += this x the distance from each sample to the nearest
+                       # grasp labelled for its image (0: the paper's)
+    samples_per_image: 8  # frame, symmetry and these: GAN 78.7% -> 93.0% (docs/gan.md, run BQ)
     seed: 0
     device: auto       # auto | cpu | cuda (auto = cuda when available)
     checkpoint_every: 1  # epochs between checkpoints (models/<dataset>/checkpoint.pt)
@@ -132,7 +136,12 @@ train:                 # stage train@<dataset> (graspwgan.wgan): conditional WGA
     lr_decay: linear
     ema_decay: 0.995
     bn_batches: 50
+    frame: world       # a footprint's heading is defined modulo a half turn, which only
+                       # half-turn symmetric objects share
     symmetry: none     # YCB objects have no general symmetry
+    best_of_many_weight: 0.0   # 5 and 5 at 40 objects: GAN best of 5 25.0% vs 23.4% (docs/ycb.md)
+    nearest_label_weight: 0.0
+    samples_per_image: 8
     seed: 0
     device: auto
     checkpoint_every: 20

@@ -49,7 +49,7 @@ def bench_training(shards: Path, model: ModelConfig, cfg: TrainConfig, cam: Came
                    streaming: bool) -> dict[str, float]:
     """Second epoch's figures (the first one pays for warm-up)."""
     limit = 1 if streaming else cfg.max_rows_in_memory
-    frame = HeadingFrame(model.frame, model.frame_table_margin, cam)
+    frame = HeadingFrame(cfg.frame, model.frame_table_margin, cam)
     data = ShardDataset(shards, cfg.batch_size, cfg.seed, limit, frame)
     state = build_state(model, cfg, DepthRange(cam.near, cam.far), torch.device("cpu"), cam)
     run_epoch(state, data, cfg, torch.device("cpu"))
@@ -88,9 +88,9 @@ def main() -> None:
                              "samples/s were measured at 128)")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
-    model = load_section(args.params, "model", ModelConfig)
     cfg = dataclasses.replace(load_section(args.params, "train.primitives", TrainConfig),
                               device="cpu")
+    model = dataclasses.replace(load_section(args.params, "model", ModelConfig), frame=cfg.frame)
     if args.batch_size is not None:
         cfg = dataclasses.replace(cfg, batch_size=args.batch_size)
     cam = load_section(args.params, "camera", CameraConfig)

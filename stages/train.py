@@ -24,7 +24,7 @@ def main(dataset: str = "primitives", params: Path = Path("params.yaml")) -> Non
     train_cfg = load_section(params, f"train.{dataset}", TrainConfig)
     model_cfg = load_section(params, "model", ModelConfig)
     cam = load_section(params, "camera", CameraConfig)
-    frame = HeadingFrame(model_cfg.frame, model_cfg.frame_table_margin, cam)
+    frame = HeadingFrame(train_cfg.frame, model_cfg.frame_table_margin, cam)
     data = ShardDataset(Path("data/shards") / dataset, train_cfg.batch_size, train_cfg.seed,
                         train_cfg.max_rows_in_memory, frame)
     out = Path("models") / dataset

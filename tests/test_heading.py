@@ -10,6 +10,7 @@ import pytest
 import torch
 from test_wgan import DEPTH, MODEL, TRAIN, write_toy_shards
 
+from graspwgan.config import ConfigError
 from graspwgan.depth import CameraConfig, render_depth
 from graspwgan.heading import (
     HeadingFrame,
@@ -105,19 +106,22 @@ def test_footprint_frame_needs_a_camera() -> None:
         Generator(dataclasses.replace(MODEL, frame="footprint"), DEPTH)
 
 
-def test_training_reads_headings_with_the_models_frame(camera: CameraConfig,
+def test_training_reads_headings_with_the_datasets_frame(camera: CameraConfig,
                                                        tmp_path: Path) -> None:
     shards = write_toy_shards(tmp_path / "toy", per_image=40)
-    model = dataclasses.replace(MODEL, frame="footprint")
+    cfg = dataclasses.replace(TRAIN, frame="footprint")
     frame = HeadingFrame("footprint", 0.004, camera)
     data = ShardDataset(shards, TRAIN.batch_size, 0, 10_000, frame)
     batch = next(iter(data.epoch(0)))
     assert batch.heading is not None
     assert np.array_equal(batch.heading, frame.headings(batch.depth))
     with pytest.raises(ValueError, match="headings"):
-        train(ShardDataset(shards, TRAIN.batch_size, 0, 10_000), model, TRAIN, DEPTH,
+        train(ShardDataset(shards, TRAIN.batch_size, 0, 10_000), MODEL, cfg, DEPTH,
               tmp_path / "out", camera=camera)
-    train(data, model, TRAIN, DEPTH, tmp_path / "out", camera=camera)
+    with pytest.raises(ConfigError, match="train.<dataset>.frame"):
+        train(data, dataclasses.replace(MODEL, frame="footprint"), TRAIN, DEPTH,
+              tmp_path / "out", camera=camera)
+    train(data, MODEL, cfg, DEPTH, tmp_path / "out", camera=camera)
     assert load_generator(tmp_path / "out")[0].frame == frame
 
 

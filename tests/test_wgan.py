@@ -23,7 +23,16 @@ from graspwgan.rotations import quat_about_z
 from graspwgan.sampling import load_generator, sample_grasps, types_to_one_hot
 from graspwgan.shard_data import ShardDataError, ShardDataset
 from graspwgan.shards import ShardRows, write_shards
-from graspwgan.wgan import TrainConfig, gradient_penalty, save_model, train
+from graspwgan.wgan import (
+    TrainConfig,
+    build_state,
+    generator_step,
+    gradient_penalty,
+    grasp_distance,
+    network_labels,
+    save_model,
+    train,
+)
 
 DEPTH = DepthRange(0.05, 1.0)
 MODEL = ModelConfig(latent_dim=2, conv_channels=(4, 8), depth_features=16,
@@ -46,20 +55,28 @@ def toy_images() -> np.ndarray:
 
 
 def write_toy_shards(out: Path, per_image: int = 128, rows_per_shard: int = 100,
-                     seed: int = 0) -> Path:
-    """Image k's grasps cluster around CENTRES[k] (σ = 1 cm), with their own rotation and type."""
+                     seed: int = 0, modes: tuple[tuple[float, float, float], ...] = ((0, 0, 0),)
+                     ) -> Path:
+    """Image k's grasps cluster around CENTRES[k] (σ = 1 cm), with their own rotation and type.
+
+    With several `modes`, the grasps of each image take turns among CENTRES[k] + each offset;
+    each turn is one rotation of object `toy<k>`, so its label set holds one grasp per mode.
+    """
     rng = np.random.default_rng(seed)
-    images, grasps, labels = [], [], []
+    images, grasps, labels, ids, rotations = [], [], [], [], []
     for k, centre in enumerate(CENTRES):
-        for _ in range(per_image):
+        for i in range(per_image):
             quat = quat_about_z(k * np.pi / 2 + rng.normal(0, 0.05))
-            grasps.append(make_grasp(centre + rng.normal(0, 0.01, 3), quat, 3 * k))
+            position = centre + np.asarray(modes[i % len(modes)]) + rng.normal(0, 0.01, 3)
+            grasps.append(make_grasp(position, quat, 3 * k))
             images.append(toy_images()[k])
             labels.append(3 * k)
+            ids.append(f"toy{k}")
+            rotations.append(i // len(modes))
     n = len(grasps)
     rows = ShardRows(
-        object_id=[f"toy{i % 2}" for i in range(n)], dataset=["toy"] * n,
-        rotation=np.zeros(n, np.int16), angle=np.zeros(n, np.float32),
+        object_id=ids, dataset=["toy"] * n,
+        rotation=np.array(rotations, np.int16), angle=np.zeros(n, np.float32),
         depth=np.array(images, np.float32), grasp=np.array(grasps, np.float32),
         grasp_type=np.array(labels, np.int8), source=["test"] * n)
     write_shards(rows, out, rows_per_shard)
@@ -122,6 +139,65 @@ def test_training_moves_samples_to_their_own_cluster(toy_dir: Path, tmp_path: Pa
     assert np.all(own < 0.3 * other), after
     assert np.all(own < 0.5 * np.diag(before)), (before, after)
     assert not np.all(np.diag(before) < 0.3 * np.diag(before[::-1]))  # fails untrained
+
+
+def test_grasp_distance_terms() -> None:
+    a = torch.tensor(make_grasp((0.1, 0.0, 0.1), quat_about_z(0.0), 0), dtype=torch.float64)
+    moved, turned, flipped, retyped = (a.clone() for _ in range(4))
+    moved[:3] += torch.tensor([0.3, 0.4, 0.0], dtype=torch.float64)
+    turned[3:7] = torch.tensor(quat_about_z(np.pi / 3))
+    flipped[3:7] = -a[3:7]
+    retyped[7:] = torch.tensor([0.0, 0.0, 0.5, 0.5], dtype=torch.float64)
+    assert grasp_distance(a, a).item() == pytest.approx(0.0, abs=1e-3)
+    assert grasp_distance(a, flipped).item() == pytest.approx(0.0, abs=1e-3)  # one rotation
+    assert grasp_distance(a, moved).item() == pytest.approx(0.5, abs=1e-3)
+    assert grasp_distance(a, turned).item() == pytest.approx(np.sin(np.pi / 6), abs=1e-3)
+    assert grasp_distance(a, retyped).item() == pytest.approx(1.0, abs=1e-3)
+
+
+def test_best_of_many_term_pulls_the_nearest_sample_to_the_label(toy_dir: Path) -> None:
+    cfg = dataclasses.replace(TRAIN, lr=1e-3, best_of_many_weight=5.0, samples_per_image=4)
+    state = build_state(MODEL, cfg, DEPTH, torch.device("cpu"))
+    batch = next(iter(dataset(toy_dir, cfg).epoch(0)))
+    depth = torch.from_numpy(batch.depth)
+    labels = network_labels(batch, MODEL, cfg, torch.device("cpu"))
+    first = last = generator_step(state, depth, labels, cfg)["best_of_many"]
+    for _ in range(60):
+        last = generator_step(state, depth, labels, cfg)["best_of_many"]
+    assert last < 0.3 * first, (first, last)
+    assert generator_step(state, depth, labels, TRAIN).keys() == {"generator_loss"}  # paper
+
+
+@pytest.mark.parametrize("in_memory", [True, False])
+def test_batches_carry_each_images_label_set(tmp_path: Path, in_memory: bool) -> None:
+    offsets = ((0.0, -0.1, 0.0), (0.0, 0.1, 0.0))
+    shards = write_toy_shards(tmp_path / "modes", per_image=40, rows_per_shard=30, modes=offsets)
+    data = ShardDataset(shards, 8, 0, 10_000 if in_memory else 1)
+    batches = list(data.epoch(0))
+    assert data.label_set_size == 2 and len(batches) == len(data)
+    labels = np.concatenate([b.labels for b in batches])
+    assert np.array_equal(labels[:, 0], np.concatenate([b.grasp for b in batches]))
+    gap = np.abs(labels[:, 1, 1] - labels[:, 0, 1])  # y of the other mode's grasp
+    # 30-row shards split some pairs: those rows repeat their own grasp
+    assert np.mean(np.abs(gap - 0.2) < 0.06) > 0.9 and np.all((gap < 0.06) | (gap > 0.14))
+
+
+def test_best_of_many_training_keeps_two_modes_apart(tmp_path: Path) -> None:
+    """Grasps of each image in two modes 20 cm apart: samples land on the modes, not between
+    them as a regression to the label would put them."""
+    offsets = ((0.0, -0.1, 0.0), (0.0, 0.1, 0.0))
+    shards = write_toy_shards(tmp_path / "modes", modes=offsets)
+    cfg = dataclasses.replace(TRAIN, epochs=80, lr=1e-3, best_of_many_weight=5.0,
+                              nearest_label_weight=5.0, samples_per_image=8)
+    model = dataclasses.replace(MODEL, grasp_points=(MODEL.grasp_points[0],) * 4)
+    train(dataset(shards, cfg), model, cfg, DEPTH, tmp_path / "out")
+    positions = sample_grasps(load_generator(tmp_path / "out")[0].eval(), toy_images(),
+                              n_per_image=200, seed=5)[..., :3]
+    modes = CENTRES[:, None, None] + np.array(offsets)[None, None]  # (image, 1, mode, 3)
+    to_mode = np.linalg.norm(positions[:, :, None] - modes, axis=-1)  # (image, sample, mode)
+    nearest = to_mode.argmin(-1)
+    assert np.median(to_mode.min(-1)) < 0.05, np.median(to_mode.min(-1))  # midpoint: 0.1
+    assert np.all((nearest == 0).mean(1) > 0.2) and np.all((nearest == 1).mean(1) > 0.2)
 
 
 def test_resume_continues_bit_for_bit(toy_dir: Path, tmp_path: Path) -> None:

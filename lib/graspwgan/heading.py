@@ -2,12 +2,13 @@
 
 A conditional WGAN trained on yaw-rotated copies of each object has to learn that a box's
 grasps turn with the box. Ours did not: it placed grasps within ~1 cm, but the angle between
-its pinch line and the box's sides was uniform (docs/gan.md). With `model.frame: footprint` the
-networks never see that coupling: each image's heading is measured geometrically, and the
-grasps the networks see and produce are turned by it about the world z axis. In that frame a
-box's grasps no longer depend on its yaw. It did not help (docs/gan.md, runs V-Z): the
-generator's headings stayed uniform in the new frame too, so the default is `world`, the
-paper's frame. The switch stays for the experiments it makes possible.
+its pinch line and the box's sides was uniform (docs/gan.md). With
+`train.<dataset>.frame: footprint` the networks never see that coupling: each image's heading
+is measured geometrically, and the grasps the networks see and produce are turned by it about
+the world z axis. In that frame a box's grasps no longer depend on its yaw. Alone it did not
+help (docs/gan.md, runs V-Z): the generator's headings stayed uniform in the new frame too.
+With the twin labels (`symmetry: half_turn`) and the generator's distance terms
+(graspwgan.wgan) it is the primitives' default: GAN 78.7% -> ~91% (runs BA-BQ).
 
 The heading is that of the long side of the object's footprint: the minimum-area rectangle
 around the back-projected object points (table points dropped), seen from above. For a box
@@ -15,8 +16,8 @@ the hull edges lie on the box's edges, so this is exact up to the pixel sampling
 default test boxes, 39 are within 0.1°, 48 within 5°, the other two 7° and 15° off (the latter
 3.8 x 3.4 cm); a 9 x 5 cm box over a full turn: median 0°, at most 5° (tests/test_heading.py).
 About 0.5 ms an image on one core. For round footprints it is arbitrary but harmless: their
-grasps are symmetric about z. It is defined modulo π, so an asymmetric object's grasps are
-still conditioned on the image for the remaining half-turn.
+grasps are symmetric about z. It is defined modulo π, so an asymmetric object's grasps jump
+by a half turn in this frame where its heading wraps: YCB objects stay in the world frame.
 """
 
 from __future__ import annotations
@@ -42,9 +43,9 @@ class HeadingFrame:
 
     def __post_init__(self) -> None:
         if self.kind not in FRAMES:
-            raise ValueError(f"model.frame: {self.kind!r} is not one of {', '.join(FRAMES)}")
+            raise ValueError(f"frame: {self.kind!r} is not one of {', '.join(FRAMES)}")
         if self.kind == "footprint" and self.camera is None:
-            raise ValueError("model.frame 'footprint' needs the camera that rendered the images")
+            raise ValueError("frame 'footprint' needs the camera that rendered the images")
 
     def headings(self, depth_images: np.ndarray) -> np.ndarray:
         """Heading (rad, float32) of each image (B, 32, 32) or (B, 1024), in metres."""

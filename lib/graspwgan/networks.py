@@ -53,7 +53,8 @@ class ModelConfig:
     position_center: tuple[float, ...] = field(metadata=bounded(length=3))
     position_half_extent: tuple[float, ...] = field(metadata=bounded(gt=0, length=3))
     grasp_points: tuple[tuple[float, ...], ...] = field(metadata=bounded(length=len(GRASP_TYPES)))
-    frame: Literal["world", "footprint"] = "world"  # graspwgan.heading; saved models before: world
+    # graspwgan.heading; training sets it from train.<dataset>.frame; saved models before: world
+    frame: Literal["world", "footprint"] = "world"
     frame_table_margin: float = field(default=0.004, metadata=bounded(ge=0))
 
     def __post_init__(self) -> None:
@@ -95,7 +96,7 @@ def to_network_space(grasps: torch.Tensor, cfg: ModelConfig,
     """Grasps in metres → the space the networks see (grasp point, centred and scaled).
 
     With `heading` (N,), each grasp is first turned by −heading about the world z axis: the
-    frame of `model.frame: footprint` (graspwgan.heading). With `half_turn`, it is then
+    frame of `train.<dataset>.frame: footprint` (graspwgan.heading). With `half_turn`, it is then
     replaced by its half-turn representative (train.<dataset>.symmetry; the inverse below
     returns that representative).
     """
@@ -177,7 +178,7 @@ def _mlp(sizes: list[int], slope: float, batch_norm: bool) -> nn.Sequential:
 class Generator(nn.Module):
     """(z, depth) → grasp in network space; `encode` once per image, `decode` per latent.
 
-    `frame` reads each image's heading (the camera is needed for `model.frame: footprint`);
+    `frame` reads each image's heading (the camera is needed for the footprint frame);
     sampling turns the decoded grasps by it (graspwgan.sampling).
     """
 

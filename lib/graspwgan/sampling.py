@@ -80,7 +80,7 @@ def sample_grasps(generator: Generator, depth_images: np.ndarray, n_per_image: i
     `depth_images` are in metres. Without `z`, latents are U[-1,1]^latent_dim from `seed`;
     with `z` ((n, latent_dim) shared by all images, or (B, n, latent_dim)), `n_per_image` is
     taken from it — e.g. a latent grid for the paper's Fig. 3. The grasps come back in the world
-    frame: turned by each image's heading when the generator has one (`model.frame`).
+    frame: turned by each image's heading when the generator has one (`train.<dataset>.frame`).
     """
     depth = _depth_tensor(depth_images)
     dim = generator.cfg.latent_dim

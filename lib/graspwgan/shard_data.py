@@ -10,9 +10,14 @@ would have.
 Batches have exactly `batch_size` rows; the remainder of an epoch (fewer than `batch_size`
 rows) is dropped, because batch norm and the critic/generator step pairing expect full batches.
 
-With a heading frame (`model.frame: footprint`), each row's heading is read off its depth image
-when its shard is loaded (~0.5 ms a row; once for in-memory data, in the reader thread when
-streaming) and comes with the batch.
+With a heading frame (`train.<dataset>.frame: footprint`), each row's heading is read off its
+depth image when its shard is loaded (~0.5 ms a row; once for in-memory data, in the reader
+thread when streaming) and comes with the batch.
+
+Each row also comes with its image's label set: its own grasp first, then the grasps of the
+other rows of its shard with the same object and rotation (the same depth image), padded to
+the dataset's largest set by repeating its own grasp. The generator's nearest-label term needs
+them (graspwgan.wgan).
 """
 
 from __future__ import annotations
@@ -38,6 +43,7 @@ class ShardDataError(ValueError):
 class Batch:
     depth: np.ndarray  # (B, 1024) float32, metres
     grasp: np.ndarray  # (B, 11) float32, contract form (metres, unit q, one-hot)
+    labels: np.ndarray  # (B, M, 11) float32: the image's label set, `grasp` first
     heading: np.ndarray | None = None  # (B,) float32 rad, with a heading frame
 
 
@@ -46,9 +52,9 @@ def epoch_rng(seed: int, epoch: int) -> np.random.Generator:
 
 
 def check_schema(path: Path) -> None:
-    """Fail early, naming the shard, if its depth or grasp column breaks the contract."""
+    """Fail early, naming the shard, if a column training reads breaks the contract."""
     schema = pq.read_schema(path)
-    for name in ("depth", "grasp"):
+    for name in ("depth", "grasp", "object_id", "rotation"):
         want = SHARD_SCHEMA.field(name).type
         if name not in schema.names or schema.field(name).type != want:
             got = schema.field(name).type if name in schema.names else "missing"
@@ -73,6 +79,26 @@ def load_shard(path: Path) -> tuple[np.ndarray, np.ndarray]:
     return depth, grasp
 
 
+def image_groups(path: Path) -> np.ndarray:
+    """Per row of the shard, an integer naming its (object_id, rotation): rows with one image."""
+    table = pq.read_table(path, columns=["object_id", "rotation"])
+    ids = table.column("object_id").to_numpy(zero_copy_only=False).astype(str)
+    rotation = table.column("rotation").to_numpy().astype(str)
+    return np.unique(np.char.add(np.char.add(ids, "\x00"), rotation), return_inverse=True)[1]
+
+
+def label_sets(groups: np.ndarray, grasp: np.ndarray, size: int) -> np.ndarray:
+    """(n, size, 11): each row's grasp, then the other grasps of its group, then its own again."""
+    sets = np.repeat(grasp[:, None], size, axis=1)
+    order = np.argsort(groups, kind="stable")
+    bounds = np.flatnonzero(np.diff(groups[order])) + 1
+    for members in np.split(order, bounds):
+        for row in members:
+            others = members[members != row][:size - 1]
+            sets[row, 1:1 + len(others)] = grasp[others]
+    return sets
+
+
 class ShardDataset:
     """Shuffled fixed-size batches over all shards of one dataset directory."""
 
@@ -91,18 +117,24 @@ class ShardDataset:
                                  f"of {batch_size}")
         self.batch_size, self.seed = batch_size, seed
         self.frame = frame if frame is not None and frame.kind != "world" else None
+        self.label_set_size = max(int(np.bincount(image_groups(p)).max()) for p in self.paths)
         self.streaming = self.num_rows > max_rows_in_memory
         self._arrays = None if self.streaming else self._load_all()
 
-    def _load(self, path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    def _load(self, path: Path) -> list[np.ndarray]:
+        """[depth, grasp, labels] of one shard, plus the headings with a heading frame."""
         depth, grasp = load_shard(path)
-        return depth, grasp, None if self.frame is None else self.frame.headings(depth)
+        arrays = [depth, grasp, label_sets(image_groups(path), grasp, self.label_set_size)]
+        return arrays if self.frame is None else [*arrays, self.frame.headings(depth)]
 
-    def _load_all(self) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    def _load_all(self) -> list[np.ndarray]:
         parts = [self._load(p) for p in self.paths]
-        headings = None if self.frame is None else np.concatenate([h for *_, h in parts])
-        return (np.concatenate([d for d, _, _ in parts]),
-                np.concatenate([g for _, g, _ in parts]), headings)
+        return [np.concatenate(column) for column in zip(*parts, strict=True)]
+
+    @staticmethod
+    def _batch(arrays: list[np.ndarray], rows: np.ndarray | slice) -> Batch:
+        depth, grasp, labels, *heading = (a[rows] for a in arrays)
+        return Batch(depth, grasp, labels, heading[0] if heading else None)
 
     def __len__(self) -> int:
         """Batches per epoch."""
@@ -117,38 +149,30 @@ class ShardDataset:
         """The batches of epoch `epoch` (0-based), in an order fixed by (seed, epoch)."""
         rng = epoch_rng(self.seed, epoch)
         if self._arrays is not None:
-            depth, grasp, heading = self._arrays
             order = rng.permutation(self.num_rows)
             for i in range(len(self)):
                 idx = np.sort(order[i * self.batch_size:(i + 1) * self.batch_size])
-                yield Batch(depth[idx], grasp[idx], None if heading is None else heading[idx])
+                yield self._batch(self._arrays, idx)
         else:
             yield from self._stream(rng)
 
     def _stream(self, rng: np.random.Generator) -> Iterator[Batch]:
         """Shard by shard; the next shard is read in a thread while this one is trained on."""
-        carry_d = np.empty((0, DEPTH_PIXELS), np.float32)
-        carry_g = np.empty((0, GRASP_DIM), np.float32)
-        carry_h = np.empty(0, np.float32)
+        carry: list[np.ndarray] | None = None
         order = rng.permutation(len(self.paths))
         emitted = 0
         with ThreadPoolExecutor(max_workers=1) as pool:
             pending = pool.submit(self._load, self.paths[order[0]])
             for j in range(len(order)):
-                depth, grasp, heading = pending.result()
+                arrays = pending.result()
                 if j + 1 < len(order):
                     pending = pool.submit(self._load, self.paths[order[j + 1]])
-                rows = rng.permutation(len(depth))
-                carry_d = np.concatenate([carry_d, depth[rows]])
-                carry_g = np.concatenate([carry_g, grasp[rows]])
-                if heading is not None:
-                    carry_h = np.concatenate([carry_h, heading[rows]])
-                n_full = len(carry_d) // self.batch_size
+                rows = rng.permutation(len(arrays[0]))
+                carry = [a[rows] if carry is None else np.concatenate([c, a[rows]])
+                         for c, a in zip(carry or [None] * len(arrays), arrays, strict=True)]
+                n_full = len(carry[0]) // self.batch_size
                 for i in range(n_full):
-                    sl = slice(i * self.batch_size, (i + 1) * self.batch_size)
-                    yield Batch(carry_d[sl], carry_g[sl], carry_h[sl] if self.frame else None)
+                    yield self._batch(carry, slice(i * self.batch_size, (i + 1) * self.batch_size))
                 emitted += n_full
-                carry_d = carry_d[n_full * self.batch_size:]
-                carry_g = carry_g[n_full * self.batch_size:]
-                carry_h = carry_h[n_full * self.batch_size:]
+                carry = [c[n_full * self.batch_size:] for c in carry]
         assert emitted == len(self), "streaming produced a different number of batches"

@@ -14,10 +14,13 @@ statistics are re-estimated over training batches at export, because the running
 of the live generator belong to other weights. Without them one run's lift success swung
 between 36% and 64% from one evaluation to the next (docs/gan.md, run B).
 
-Two options change the frame the labels are learnt in, both off by default: `model.frame:
-footprint` turns them by the heading read off each image, and `symmetry: half_turn` trains
-each as one of its twin pair on a half-turn symmetric object (graspwgan.heading; measured in
-docs/gan.md).
+Two options change the frame the labels are learnt in: `frame: footprint` turns them by the
+heading read off each image, and `symmetry: half_turn` trains each as one of its twin pair on
+a half-turn symmetric object (graspwgan.heading). Two weights add distance terms to the
+generator loss (`generator_step`): `best_of_many_weight` pulls the nearest of
+`samples_per_image` samples towards each real grasp, `nearest_label_weight` pulls every sample
+towards the nearest grasp labelled for its image. With all of these the default profile's
+GAN went from 78.7% to ~91% (docs/gan.md); with none of them, this is the paper's recipe.
 
 All randomness after initialisation (z, α) comes from one CPU `torch.Generator`, saved in
 each checkpoint with the optimiser states and the weight average; the data order of epoch e
@@ -31,14 +34,14 @@ import copy
 import json
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal
 
 import torch
 
 from graspwgan.atomic import atomic_file
-from graspwgan.config import bounded
+from graspwgan.config import ConfigError, bounded
 from graspwgan.depth import CameraConfig
 from graspwgan.networks import (
     MODEL_FORMAT,
@@ -49,7 +52,7 @@ from graspwgan.networks import (
     network_config,
     to_network_space,
 )
-from graspwgan.shard_data import ShardDataset
+from graspwgan.shard_data import Batch, ShardDataset
 
 CHECKPOINT_FORMAT = "graspwgan.checkpoint/2"
 # Train settings that may change between an interrupted run and its resumption (`epochs` only
@@ -79,6 +82,13 @@ class TrainConfig:
     # half_turn: every object of the dataset looks the same turned by π about its vertical
     # axis (primitives), so each label is trained as its half-turn representative
     symmetry: Literal["none", "half_turn"] = "none"
+    # the frame the networks see grasps in (graspwgan.heading); the generator file keeps it
+    frame: Literal["world", "footprint"] = "world"
+    # weights of the generator's two distance terms (0 and 0: the paper's loss), and the latent
+    # samples per image that both use (`generator_step`)
+    best_of_many_weight: float = field(default=0.0, metadata=bounded(ge=0))
+    nearest_label_weight: float = field(default=0.0, metadata=bounded(ge=0))
+    samples_per_image: int = field(default=8, metadata=bounded(ge=1))
 
 
 @dataclass
@@ -131,7 +141,11 @@ def uniform_latent(n: int, dim: int, rng: torch.Generator, device: torch.device)
 
 def build_state(model_cfg: ModelConfig, train_cfg: TrainConfig, depth_range: DepthRange,
                 device: torch.device, camera: CameraConfig | None = None) -> TrainState:
-    """Freshly initialised networks and optimisers, seeded from `train.seed`."""
+    """Freshly initialised networks and optimisers, seeded from `train.seed`.
+
+    The networks' frame is the dataset's (`train_cfg.frame`), whatever `model_cfg.frame` says.
+    """
+    model_cfg = replace(model_cfg, frame=train_cfg.frame)
     torch.manual_seed(train_cfg.seed)
     generator = Generator(model_cfg, depth_range, camera).to(device)
     critic = Critic(model_cfg, depth_range).to(device)
@@ -208,16 +222,74 @@ def critic_step(state: TrainState, depth: torch.Tensor, real: torch.Tensor,
             "gradient_penalty": gp.item()}
 
 
-def generator_step(state: TrainState, depth: torch.Tensor) -> float:
-    """One generator update; the critic's depth features carry no gradient to G, so no_grad."""
-    z = uniform_latent(len(depth), state.generator.cfg.latent_dim, state.noise, depth.device)
+def grasp_distance(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    """Distance of network-space grasps (..., 11): position + rotation + type.
+
+    Position: Euclidean, in network units. Rotation: sin of half the angle between the two
+    rotations (q and −q are one rotation). Type: total variation between the type vectors.
+    Each term lies in about [0, 1], so none of them dominates.
+    """
+    position = (a[..., :3] - b[..., :3]).norm(dim=-1)
+    cos_half = (a[..., 3:7] * b[..., 3:7]).sum(dim=-1)
+    rotation = (1.0 - cos_half**2).clamp_min(1e-8).sqrt()
+    types = 0.5 * (a[..., 7:] - b[..., 7:]).abs().sum(dim=-1)
+    return position + rotation + types
+
+
+def generator_step(state: TrainState, depth: torch.Tensor, labels: torch.Tensor,
+                   cfg: TrainConfig) -> dict[str, float]:
+    """One generator update: −critic score, plus two distance terms when they have weight.
+
+    `labels` (n, M, 11) is each image's label set in network space, the batch's own grasp
+    first. Both terms draw `samples_per_image` latents per image and measure `grasp_distance`:
+
+    - best of many (Bhattacharyya et al. 2018): the sample nearest to the row's own grasp is
+      pulled towards it. Unlike a regression it does not average the modes of a label set;
+      each label pulls only its nearest sample. It is the direct pull towards a box's heading
+      that the critic alone did not give.
+    - nearest label: every sample is pulled towards the nearest grasp of its image's set. A
+      continuous generator must cross from one mode to the next somewhere in z; the samples
+      there, between the labels, were the box grasps that failed (docs/gan.md).
+
+    The critic's depth features carry no gradient to G.
+    """
+    n = len(depth)
+    weighted = cfg.best_of_many_weight > 0 or cfg.nearest_label_weight > 0
+    k = cfg.samples_per_image if weighted else 1
+    z = uniform_latent(n * k, state.generator.cfg.latent_dim, state.noise, depth.device)
     with torch.no_grad():
         features = state.critic.encode(depth)
-    loss = -state.critic.head(state.generator(z, depth), features).mean()
+    own = state.generator.encode(depth)
+    fake = state.generator.decode(z, own.repeat_interleave(k, dim=0))
+    adversarial = -state.critic.head(fake, features.repeat_interleave(k, dim=0)).mean()
+    losses = {"generator_loss": adversarial.item()}
+    loss = adversarial
+    if cfg.best_of_many_weight > 0:
+        nearest = grasp_distance(fake.view(n, k, -1), labels[:, None, 0])
+        best_of_many = nearest.min(dim=1).values.mean()
+        loss = loss + cfg.best_of_many_weight * best_of_many
+        losses["best_of_many"] = best_of_many.item()
+    if cfg.nearest_label_weight > 0:
+        to_labels = grasp_distance(fake.view(n, k, 1, -1), labels[:, None])
+        nearest_label = to_labels.min(dim=2).values.mean()
+        loss = loss + cfg.nearest_label_weight * nearest_label
+        losses["nearest_label"] = nearest_label.item()
     state.opt_g.zero_grad(set_to_none=True)
     loss.backward()
     state.opt_g.step()
-    return loss.item()
+    return losses
+
+
+def network_labels(batch: Batch, model_cfg: ModelConfig, cfg: TrainConfig,
+                   device: torch.device) -> torch.Tensor:
+    """The batch's label sets (n, M, 11) in network space; [:, 0] are its own grasps."""
+    n, size = batch.labels.shape[:2]
+    heading = None
+    if batch.heading is not None:
+        heading = torch.from_numpy(batch.heading).to(device).repeat_interleave(size)
+    flat = torch.from_numpy(batch.labels.reshape(n * size, -1)).to(device)
+    return to_network_space(flat, model_cfg, heading,
+                            half_turn=cfg.symmetry == "half_turn").view(n, size, -1)
 
 
 def run_epoch(state: TrainState, data: ShardDataset, cfg: TrainConfig,
@@ -226,27 +298,28 @@ def run_epoch(state: TrainState, data: ShardDataset, cfg: TrainConfig,
     state.generator.train()
     state.critic.train()
     sums = {"critic_loss": 0.0, "wasserstein": 0.0, "gradient_penalty": 0.0}
-    g_losses: list[float] = []
+    g_sums: dict[str, float] = {}
+    g_steps = 0
     wait, start, batches = 0.0, time.perf_counter(), iter(data.epoch(state.epoch))
     for _ in range(len(data)):
         t0 = time.perf_counter()
         batch = next(batches)
         depth = torch.from_numpy(batch.depth).to(device)
-        heading = None if batch.heading is None else torch.from_numpy(batch.heading).to(device)
-        real = to_network_space(torch.from_numpy(batch.grasp).to(device), state.generator.cfg,
-                                heading, half_turn=cfg.symmetry == "half_turn")
+        labels = network_labels(batch, state.generator.cfg, cfg, device)
+        real = labels[:, 0]
         wait += time.perf_counter() - t0
         set_learning_rate(state, cfg, cfg.epochs * len(data))
         for key, value in critic_step(state, depth, real, cfg).items():
             sums[key] += value
         state.step += 1
         if state.step % cfg.n_critic == 0:
-            g_losses.append(generator_step(state, depth))
+            for key, value in generator_step(state, depth, labels, cfg).items():
+                g_sums[key] = g_sums.get(key, 0.0) + value
+            g_steps += 1
             update_ema(state, cfg.ema_decay)
     seconds = time.perf_counter() - start
     metrics = {k: v / len(data) for k, v in sums.items()}
-    if g_losses:
-        metrics["generator_loss"] = sum(g_losses) / len(g_losses)
+    metrics.update({k: v / g_steps for k, v in g_sums.items()})
     metrics.update(epoch_seconds=seconds, data_wait_fraction=wait / seconds,
                    samples_per_s=len(data) * data.batch_size / seconds)
     state.epoch += 1
@@ -323,8 +396,8 @@ def exported_generator(state: TrainState, data: ShardDataset, cfg: TrainConfig,
 class _Metrics:
     """dvclive logging; the lead declares the plots in dvc.yaml, hence dvcyaml=False."""
 
-    KEYS = ("critic_loss", "wasserstein", "gradient_penalty", "generator_loss",
-            "data_wait_fraction", "samples_per_s")
+    KEYS = ("critic_loss", "wasserstein", "gradient_penalty", "generator_loss", "best_of_many",
+            "nearest_label", "data_wait_fraction", "samples_per_s")
 
     def __init__(self, live_dir: Path | None, history: list[dict[str, float]]) -> None:
         self.live = None
@@ -358,10 +431,13 @@ def train(data: ShardDataset, model_cfg: ModelConfig, train_cfg: TrainConfig,
 
     `data` must read headings with the generator's frame (`ShardDataset(frame=...)`).
     """
+    if model_cfg.frame not in ("world", train_cfg.frame):
+        raise ConfigError(f"model.frame is {model_cfg.frame!r}: the frame is set per dataset, "
+                          f"as train.<dataset>.frame (here {train_cfg.frame!r})")
     out_dir, device = Path(out_dir), resolve_device(train_cfg.device)
     state = build_state(model_cfg, train_cfg, depth_range, device, camera)
     if state.generator.frame.kind != "world" and data.frame != state.generator.frame:
-        raise ValueError(f"model.frame is {model_cfg.frame!r} but the training data reads "
+        raise ValueError(f"train.frame is {train_cfg.frame!r} but the training data reads "
                          f"headings with {data.frame}: pass ShardDataset(frame=...) the same")
     key = resume_key(model_cfg, train_cfg, depth_range, data, camera)
     ckpt_path = out_dir / "checkpoint.pt"
