@@ -8,7 +8,7 @@ is measured geometrically, and the grasps the networks see and produce are turne
 the world z axis. In that frame a box's grasps no longer depend on its yaw. Alone it did not
 help (docs/gan.md, runs V-Z): the generator's headings stayed uniform in the new frame too.
 With the twin labels (`symmetry: half_turn`) and the generator's distance terms
-(graspwgan.wgan) it is the primitives' default: GAN 78.7% -> ~91% (runs BA-BQ).
+(graspwgan.wgan) it is the primitives' default: GAN 78.7% -> 93.0% (runs BA-BQ).
 
 The heading is that of the long side of the object's footprint: the minimum-area rectangle
 around the back-projected object points (table points dropped), seen from above. For a box

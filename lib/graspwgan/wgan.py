@@ -20,7 +20,7 @@ a half-turn symmetric object (graspwgan.heading). Two weights add distance terms
 generator loss (`generator_step`): `best_of_many_weight` pulls the nearest of
 `samples_per_image` samples towards each real grasp, `nearest_label_weight` pulls every sample
 towards the nearest grasp labelled for its image. With all of these the default profile's
-GAN went from 78.7% to ~91% (docs/gan.md); with none of them, this is the paper's recipe.
+GAN went from 78.7% to 93.0% (docs/gan.md); with none of them, this is the paper's recipe.
 
 All randomness after initialisation (z, α) comes from one CPU `torch.Generator`, saved in
 each checkpoint with the optimiser states and the weight average; the data order of epoch e
