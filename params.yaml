@@ -4,7 +4,7 @@
 primitives:            # stage prep_primitives
   seed: 0
   n_train: 600         # paper: 6608
-  n_test_per_shape: 50 # paper: 1000
+  n_test_per_shape: 200  # paper: 1000; at 50 a 95% interval per shape spans ~+-8 points
   box_edge: [0.03, 0.12]          # m, each edge drawn independently
   cylinder_diameter: [0.03, 0.10] # m
   cylinder_height: [0.04, 0.18]   # m
