@@ -117,14 +117,15 @@ class ShardDataset:
                                  f"of {batch_size}")
         self.batch_size, self.seed = batch_size, seed
         self.frame = frame if frame is not None and frame.kind != "world" else None
-        self.label_set_size = max(int(np.bincount(image_groups(p)).max()) for p in self.paths)
+        self._groups = {p: image_groups(p) for p in self.paths}
+        self.label_set_size = max(int(np.bincount(g).max()) for g in self._groups.values())
         self.streaming = self.num_rows > max_rows_in_memory
         self._arrays = None if self.streaming else self._load_all()
 
     def _load(self, path: Path) -> list[np.ndarray]:
         """[depth, grasp, labels] of one shard, plus the headings with a heading frame."""
         depth, grasp = load_shard(path)
-        arrays = [depth, grasp, label_sets(image_groups(path), grasp, self.label_set_size)]
+        arrays = [depth, grasp, label_sets(self._groups[path], grasp, self.label_set_size)]
         return arrays if self.frame is None else [*arrays, self.frame.headings(depth)]
 
     def _load_all(self) -> list[np.ndarray]:
@@ -168,8 +169,9 @@ class ShardDataset:
                 if j + 1 < len(order):
                     pending = pool.submit(self._load, self.paths[order[j + 1]])
                 rows = rng.permutation(len(arrays[0]))
-                carry = [a[rows] if carry is None else np.concatenate([c, a[rows]])
-                         for c, a in zip(carry or [None] * len(arrays), arrays, strict=True)]
+                if carry is None:
+                    carry = [a[:0] for a in arrays]
+                carry = [np.concatenate([c, a[rows]]) for c, a in zip(carry, arrays, strict=True)]
                 n_full = len(carry[0]) // self.batch_size
                 for i in range(n_full):
                     yield self._batch(carry, slice(i * self.batch_size, (i + 1) * self.batch_size))
