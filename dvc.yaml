@@ -25,8 +25,33 @@ stages:
       - data/ycb/objects.parquet
       - data/ycb/meshes
 
+  plan_ycb:
+    cmd: python -m stages.plan_ycb
+    deps:
+      - stages/plan_ycb.py
+      - lib/graspwgan/ycb_plans.py
+      - lib/graspwgan/fitted_planner.py
+      - lib/graspwgan/superquadric.py
+      - lib/graspwgan/planner.py
+      - lib/graspwgan/trial.py
+      - lib/graspwgan/hand.py
+      - lib/graspwgan/postures.py
+      - lib/graspwgan/evaluation.py
+      - data/ycb/objects.parquet
+      - data/ycb/meshes
+      - data/ycb/images.npz
+    params:
+      - plan_ycb
+      - camera
+      - fitting
+      - planner
+      - simulation
+      - hand
+    outs:
+      - data/ycb/plans.parquet
+
   # label@primitives / label@ycb. DVC's foreach cannot interpolate a list, so each item names
-  # its own inputs in fixed slots (d0..d5, p0..p3; a repeated param is recorded once).
+  # its own inputs in fixed slots (d0..d6, p0..p3; a repeated dep or param is recorded once).
   label:
     foreach:
       primitives:
@@ -36,6 +61,7 @@ stages:
         d3: lib/graspwgan/postures.py
         d4: lib/graspwgan/evaluation.py
         d5: data/primitives/objects.parquet
+        d6: data/primitives/objects.parquet
         p0: label.primitives
         p1: planner
         p2: simulation
@@ -47,6 +73,7 @@ stages:
         d3: models/ranker.pt
         d4: data/ycb/candidates.parquet
         d5: data/ycb/images.npz
+        d6: data/ycb/plans.parquet
         p0: label.ycb
         p1: label.ycb
         p2: label.ycb
@@ -62,6 +89,7 @@ stages:
         - ${item.d3}
         - ${item.d4}
         - ${item.d5}
+        - ${item.d6}
       params:
         - ${item.p0}
         - ${item.p1}
@@ -101,9 +129,15 @@ stages:
         - data/shards/${key}
 
   train:
-    foreach: [primitives, ycb]
+    foreach:                   # i0, i1: the networks train.<dataset>.init_from starts from
+      primitives:
+        i0: lib/graspwgan/wgan.py
+        i1: lib/graspwgan/wgan.py
+      ycb:
+        i0: models/primitives/generator.pt
+        i1: models/primitives/critic.pt
     do:
-      cmd: python -m stages.train --dataset ${item}
+      cmd: python -m stages.train --dataset ${key}
       deps:
         - stages/train.py
         - lib/graspwgan/wgan.py
@@ -112,22 +146,24 @@ stages:
         - lib/graspwgan/shards.py
         - lib/graspwgan/heading.py
         - lib/graspwgan/depth.py
-        - data/shards/${item}
+        - data/shards/${key}
+        - ${item.i0}
+        - ${item.i1}
       params:
-        - train.${item}
+        - train.${key}
         - model
         - camera
       outs:
-        - models/${item}/generator.pt
-        - models/${item}/critic.pt
-        - models/${item}/checkpoint.pt:
+        - models/${key}/generator.pt
+        - models/${key}/critic.pt
+        - models/${key}/checkpoint.pt:
             persist: true
             cache: false
       metrics:
-        - reports/train/${item}/metrics.json:
+        - reports/train/${key}/metrics.json:
             cache: false
       plots:
-        - reports/train/${item}/plots/metrics:
+        - reports/train/${key}/plots/metrics:
             x: step
             cache: false
 
@@ -184,6 +220,8 @@ stages:
       - lib/graspwgan/ranker.py
       - lib/graspwgan/report.py
       - lib/graspwgan/gpd.py
+      - lib/graspwgan/fitted_planner.py
+      - lib/graspwgan/superquadric.py
       - lib/graspwgan/planner.py
       - lib/graspwgan/trial.py
       - lib/graspwgan/hand.py
@@ -202,6 +240,8 @@ stages:
       - evaluate_ycb
       - camera
       - gpd
+      - fitting
+      - planner
       - simulation
       - hand
     outs:
@@ -221,6 +261,7 @@ stages:
       - stages/evaluate_primitives.py
       - lib/graspwgan/table1.py
       - lib/graspwgan/report.py
+      - lib/graspwgan/fitted_planner.py
       - lib/graspwgan/superquadric.py
       - lib/graspwgan/planner.py
       - lib/graspwgan/trial.py

@@ -40,6 +40,7 @@ label:                 # stage label@<dataset>
   ycb:
     top_k: 5           # the ranker's best 5 per training object (paper: GPD pipeline's top grasps)
     sim_filter: true   # only among candidates that lifted in sample_ycb's simulation
+    planned_top_k: 5   # plus plan_ycb's first 5 lifting grasps per object (0: the paper's labels)
 
 fitting:               # superquadric fit from the depth image ("Baseline with fitting")
   table_margin: 0.004  # m: back-projected points below this height are the table
@@ -124,11 +125,12 @@ train:                 # stage train@<dataset> (graspwgan.wgan): conditional WGA
     device: auto       # auto | cpu | cuda (auto = cuda when available)
     checkpoint_every: 1  # epochs between checkpoints (models/<dataset>/checkpoint.pt)
     max_rows_in_memory: 500000  # more rows: stream shard by shard (a row is ~4.1 KiB: ~2 GiB)
-  ycb:                 # a few hundred rows in the default profile: many short epochs;
+  ycb:                 # fine-tuned from train@primitives' networks on a few thousand rows;
                        # the other keys as for primitives
-    epochs: 400
+    init_from: primitives  # start from models/primitives ("": fresh, the paper's YCB GAN)
+    epochs: 100
     batch_size: 32
-    lr: 2.0e-4
+    lr: 1.0e-4
     beta1: 0.5
     beta2: 0.9
     n_critic: 5
@@ -136,11 +138,10 @@ train:                 # stage train@<dataset> (graspwgan.wgan): conditional WGA
     lr_decay: linear
     ema_decay: 0.995
     bn_batches: 50
-    frame: world       # a footprint's heading is defined modulo a half turn, which only
-                       # half-turn symmetric objects share
+    frame: footprint   # init_from's frame (a fresh YCB GAN did no better in it: docs/ycb.md)
     symmetry: none     # YCB objects have no general symmetry
-    best_of_many_weight: 0.0   # 5 and 5 at 40 objects: GAN best of 5 25.0% vs 23.4% (docs/ycb.md)
-    nearest_label_weight: 0.0
+    best_of_many_weight: 5.0
+    nearest_label_weight: 5.0
     samples_per_image: 8
     seed: 0
     device: auto
@@ -186,7 +187,7 @@ prep_ycb:              # stage prep_ycb (graspwgan.ycb, graspwgan.meshes)
   root: ../shared/ycb  # directory/download: <root>/<id>_<name>/google_16k/textured.obj
   download_url: http://ycb-benchmarks.s3-website-us-east-1.amazonaws.com/data/google
   names: []            # only these objects (e.g. [025_mug]); empty: all the source has
-  max_objects: 16      # objects kept (seeded order); paper: all 78 less the ungraspable
+  max_objects: 78      # objects kept (seeded order): all the package has (74 graspable); paper: all
   seed: 0
   test_fraction: 0.2   # 80:20 train/test split of the kept objects
   density: 400.0       # kg/m^3, as the primitives: the scans are hollow packages and fruit
@@ -241,6 +242,9 @@ gpd:                   # GPD-style candidate sampler (graspwgan.gpd), after ten 
   shadow_table_clearance: 0.0  # m; lowest pre-grasp Shadow hand point allowed (geom boxes)
   profile_timestep: 0.002  # as planner.profile_timestep
   profile_time: 0.6        # as planner.profile_time
+
+plan_ycb:              # stage plan_ycb (graspwgan.ycb_plans): the planner on fitted superquadrics
+  candidates_per_object: 10  # the planner's best on each training object's yaw-0 image, simulated
 
 sample_ycb:            # stage sample_ycb (graspwgan.ycb_candidates): simulated GPD candidates
   seed: 0              # per-object streams (seed, object id): independent of order and workers

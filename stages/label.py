@@ -1,7 +1,8 @@
 """Stage label@<dataset>: ranked grasp labels for the training objects.
 
 primitives: the planner's candidates (optionally filtered by simulation); ycb: the ranker's top
-candidates among those sample_ycb simulated (`graspwgan.ycb_labels`).
+candidates among those sample_ycb simulated, plus plan_ycb's lifting grasps
+(`graspwgan.ycb_labels`).
 """
 
 from pathlib import Path
@@ -13,18 +14,18 @@ from graspwgan.config import load_section
 from graspwgan.labels import LabelConfig, primitive_labels
 from graspwgan.progress import summary
 from graspwgan.report import write_json
-from graspwgan.ycb_labels import ycb_labels
+from graspwgan.ycb_labels import YcbLabelConfig, ycb_labels
 
 app = typer.Typer(add_completion=False)
 
 
 @app.command()
 def main(dataset: str = "primitives", params: Path = Path("params.yaml")) -> None:
-    cfg = load_section(params, f"label.{dataset}", LabelConfig)
     if dataset == "primitives":
-        labels, stats = primitive_labels(cfg, params)
+        labels, stats = primitive_labels(load_section(params, "label.primitives", LabelConfig),
+                                         params)
     elif dataset == "ycb":
-        labels, stats = ycb_labels(cfg)
+        labels, stats = ycb_labels(load_section(params, "label.ycb", YcbLabelConfig))
     else:
         raise typer.BadParameter(f"unknown dataset {dataset!r} (primitives or ycb)")
     out = Path(f"data/labels/{dataset}.parquet")

@@ -1,7 +1,8 @@
 """Stage train@<dataset>: the conditional WGAN-GP on the dataset's Parquet shards.
 
 Writes models/<dataset>/{generator,critic}.pt (config embedded) and checkpoint.pt (resumed
-when the run was interrupted), and dvclive metrics under reports/train/<dataset>/.
+when the run was interrupted), and dvclive metrics under reports/train/<dataset>/. With
+`train.<dataset>.init_from` the networks start from models/<init_from>/.
 """
 
 from pathlib import Path
@@ -24,6 +25,9 @@ def main(dataset: str = "primitives", params: Path = Path("params.yaml")) -> Non
     train_cfg = load_section(params, f"train.{dataset}", TrainConfig)
     model_cfg = load_section(params, "model", ModelConfig)
     cam = load_section(params, "camera", CameraConfig)
+    if train_cfg.init_from == dataset:
+        raise typer.BadParameter(f"train.{dataset}.init_from names the dataset itself")
+    init_dir = Path("models") / train_cfg.init_from if train_cfg.init_from else None
     frame = HeadingFrame(train_cfg.frame, model_cfg.frame_table_margin, cam)
     data = ShardDataset(Path("data/shards") / dataset, train_cfg.batch_size, train_cfg.seed,
                         train_cfg.max_rows_in_memory, frame)
@@ -36,7 +40,8 @@ def main(dataset: str = "primitives", params: Path = Path("params.yaml")) -> Non
                 f"train@{dataset} W={m['wasserstein']:.3f} GP={m['gradient_penalty']:.3f}"))
 
         result = train(data, model_cfg, train_cfg, DepthRange(cam.near, cam.far), out,
-                       camera=cam, live_dir=Path("reports/train") / dataset, on_epoch=on_epoch)
+                       camera=cam, live_dir=Path("reports/train") / dataset,
+                       init_dir=init_dir, on_epoch=on_epoch)
     console.print(result.note)
     last = result.history[-1]
     if result.epochs_run == 0:

@@ -96,7 +96,7 @@ def test_repro_runs_the_dag_then_nothing(repo):
     log = _dvc(repo, "repro")
     assert {"prep_primitives", "label@primitives", "augment@primitives", "train@primitives",
             "evaluate_primitives", "latent", "prep_ycb", "sample_ycb", "train_ranker",
-            "label@ycb", "augment@ycb", "train@ycb", "evaluate_ycb"} <= _ran(log)
+            "plan_ycb", "label@ycb", "augment@ycb", "train@ycb", "evaluate_ycb"} <= _ran(log)
     assert validate_shards(repo / "data/shards/primitives") == 6 * 2 * 2
     metrics = json.loads((repo / "reports/metrics/primitives.json").read_text())
     assert metrics["baseline"]["trials"] == 6

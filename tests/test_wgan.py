@@ -241,6 +241,42 @@ def test_interrupted_run_with_decay_and_average_resumes_bit_for_bit(toy_dir: Pat
     assert "different config" in note
 
 
+def test_init_from_starts_from_the_saved_networks_and_refuses_another_network(
+        toy_dir: Path, tmp_path: Path) -> None:
+    from graspwgan.config import ConfigError
+    from graspwgan.wgan import init_fingerprint, load_init
+
+    train(dataset(toy_dir, TRAIN), MODEL, TRAIN, DEPTH, tmp_path / "first")
+    saved = torch.load(tmp_path / "first" / "generator.pt", weights_only=True)["state_dict"]
+    critic = torch.load(tmp_path / "first" / "critic.pt", weights_only=True)["state_dict"]
+    cfg = dataclasses.replace(TRAIN, seed=1, ema_decay=0.9)
+    state = build_state(MODEL, cfg, DEPTH, torch.device("cpu"))
+    assert not all(torch.equal(v, state.generator.state_dict()[k]) for k, v in saved.items())
+    load_init(state, tmp_path / "first", DEPTH, None)
+    for module, want in ((state.generator, saved), (state.ema, saved), (state.critic, critic)):
+        assert all(torch.equal(v, module.state_dict()[k]) for k, v in want.items())
+    fresh = train(dataset(toy_dir, cfg), MODEL, cfg, DEPTH, tmp_path / "second")
+    started = train(dataset(toy_dir, cfg), MODEL, cfg, DEPTH, tmp_path / "second",
+                    init_dir=tmp_path / "first")
+    assert fresh.resumed_from is None and "different config" in started.note
+    fingerprint = init_fingerprint(tmp_path / "first")
+    path = tmp_path / "first" / "critic.pt"
+    payload = torch.load(path, weights_only=True)
+    torch.save(payload, path)  # the same weights written again
+    assert init_fingerprint(tmp_path / "first") == fingerprint
+    name = next(iter(payload["state_dict"]))
+    payload["state_dict"][name] += 1.0
+    torch.save(payload, path)
+    assert init_fingerprint(tmp_path / "first") != fingerprint
+    wider = dataclasses.replace(MODEL, generator_hidden=(64, 64))
+    with pytest.raises(ConfigError, match="generator_hidden"):
+        train(dataset(toy_dir, cfg), wider, cfg, DEPTH, tmp_path / "third",
+              init_dir=tmp_path / "first")
+    with pytest.raises(FileNotFoundError, match="nowhere"):
+        train(dataset(toy_dir, cfg), MODEL, cfg, DEPTH, tmp_path / "third",
+              init_dir=tmp_path / "nowhere")
+
+
 def test_exported_generator_is_the_weight_average(toy_dir: Path, tmp_path: Path) -> None:
     from graspwgan.wgan import build_state, set_learning_rate
 

@@ -14,8 +14,14 @@ from graspwgan.depth import DepthRenderer
 from graspwgan.grasp import make_grasp
 from graspwgan.labels import LABEL_COLUMNS, LabelConfig
 from graspwgan.ycb_candidates import camera_turned, image_angles, object_rng, pick_subset
-from graspwgan.ycb_eval import EvaluateYcbConfig, scene_outcomes, scene_yaws, ycb_cells
-from graspwgan.ycb_labels import select_top_k
+from graspwgan.ycb_eval import (
+    EvaluateYcbConfig,
+    scene_outcomes,
+    scene_yaws,
+    ycb_cells,
+    ycb_markdown,
+)
+from graspwgan.ycb_labels import YcbLabelConfig, planned_labels, select_top_k, with_planned
 from tests.conftest import PARAMS
 
 CFG = EvaluateYcbConfig(seed=0, yaws_per_object=2, grasps=5, timing_repeats=1)
@@ -47,6 +53,16 @@ def test_best_of_5_and_top1_from_hand_made_records():
     assert cells.loc[("best_of_k", "gan"), "paper"] == pytest.approx(0.671)
     assert 0 < cells.loc[("best_of_k", "gan"), "ci_low"] < 0.5 < cells.loc[("best_of_k", "gan"),
                                                                             "ci_high"]
+    # the fitted planner proposed nothing here: all its scenes fail; the paper has no such row
+    assert cells.loc[("best_of_k", "fitted_planner"), ["successes", "trials"]].tolist() == [0, 4]
+    assert np.isnan(cells.loc[("best_of_k", "fitted_planner"), "paper"])
+    timing = {"objects": 2, "gan_s": 0.003, "sample_and_rank_s": 0.3, "speedup": 100.0,
+              "gan_given_images_s": 0.001, "sample_and_rank_given_images_s": 0.2,
+              "speedup_given_images": 200.0}
+    trials = pd.DataFrame(rows).assign(reason=lambda d: np.where(d.success, "", "not_lifted"))
+    report = ycb_markdown(trials, scenes.reset_index(), timing, CFG)
+    assert "| Patzelt et al. 2019 | 67.10% | 68.75% | – |" in report
+    assert "Planner with fitting (superquadric)" in report and "4 scenes per method" in report
 
 
 def test_scene_yaws_do_not_depend_on_object_order():
@@ -77,6 +93,26 @@ def test_label_top5_by_ranker_score_among_sim_successes():
     unfiltered = select_top_k(cands, scores, LabelConfig(top_k=5, sim_filter=False))
     assert unfiltered[unfiltered.object_id == "a"]["score"].iloc[0] == 0.99
     assert (unfiltered.object_id == "b").sum() == 1
+
+
+def test_planned_labels_are_the_first_lifting_plans_added_to_the_rankers():
+    plans = pd.DataFrame({
+        "object_id": ["a"] * 4 + ["c"] * 2, "candidate": [0, 1, 2, 3, 0, 1],
+        "grasp": [make_grasp([0, 0, 0.1 + i / 100], [1, 0, 0, 0], 1).tolist() for i in range(6)],
+        "fitted_shape": "box", "success": [False, True, True, True, False, False],
+        "reason": "x"})
+    cfg = YcbLabelConfig(top_k=5, sim_filter=True, planned_top_k=2)
+    planned = planned_labels(plans, cfg)
+    assert planned["score"].tolist() == [-1.0, -2.0] and set(planned.source) == {"fitted_planner"}
+    assert planned["grasp_type"].tolist() == [1, 1]
+    assert len(planned_labels(plans, dataclasses.replace(cfg, sim_filter=False))) == 4
+    ranker = select_top_k(candidates_table(), np.arange(8.0), cfg)
+    stats = {"objects": 2, "grasps": len(ranker), "objects_without_grasp": 1}
+    both, stats = with_planned(ranker, stats, plans, cfg, {"a", "b"})
+    assert list(both.columns) == LABEL_COLUMNS and len(both) == len(ranker) + 2
+    assert stats["grasps_fitted_planner"] == 2 and stats["planned_lifted"] == 3
+    # c (plans only) counts as an object; its plans all failed, b had no lifting candidate
+    assert stats["objects"] == 3 and stats["objects_without_grasp"] == 2
 
 
 def test_seeded_subset_and_object_streams():
@@ -144,6 +180,17 @@ def test_sample_rank_label_on_two_quick_meshes(tmp_path, camera):
     assert set(labels.object_id) <= set(train_ok.object_id)
     assert stats["grasps"] == len(labels)
 
+    from graspwgan.planner import PlannerConfig
+    from graspwgan.superquadric import FitConfig
+    from graspwgan.ycb_plans import PLAN_COLUMNS, PlanYcbConfig, plan_ycb
+
+    plans = plan_ycb(objects, images, camera, load_section(PARAMS, "fitting", FitConfig),
+                     load_section(PARAMS, "planner", PlannerConfig),
+                     PlanYcbConfig(candidates_per_object=3), sim,
+                     load_section(PARAMS, "hand", HandConfig), progress=False)
+    assert list(plans.columns) == PLAN_COLUMNS and plans.groupby("object_id").size().max() <= 3
+    assert plans["success"].any(), "the planner on a fitted can or plum should lift it"
+
 
 def test_ycb_params_sections_load_and_bad_values_name_the_key():
     from graspwgan.augment import AugmentConfig
@@ -152,10 +199,13 @@ def test_ycb_params_sections_load_and_bad_values_name_the_key():
     from graspwgan.ycb_candidates import SampleYcbConfig
 
     for dotted, cls in (("sample_ycb", SampleYcbConfig), ("ranker", RankerConfig),
-                        ("label.ycb", LabelConfig), ("augment.ycb", AugmentConfig),
+                        ("label.ycb", YcbLabelConfig), ("augment.ycb", AugmentConfig),
                         ("evaluate_ycb", EvaluateYcbConfig)):
         load_section(PARAMS, dotted, cls)
-    assert load_section(PARAMS, "label.ycb", LabelConfig).top_k == 5
+    assert load_section(PARAMS, "label.ycb", YcbLabelConfig).top_k == 5
+    from graspwgan.ycb_plans import PlanYcbConfig
+
+    assert load_section(PARAMS, "plan_ycb", PlanYcbConfig).candidates_per_object >= 1
     raw = read_yaml(PARAMS)
     with pytest.raises(ConfigError, match="sample_ycb.candidates_per_object"):
         from_dict(SampleYcbConfig, {**raw["sample_ycb"], "candidates_per_object": 0},

@@ -15,11 +15,12 @@ import pandas as pd
 
 from graspwgan.config import bounded
 from graspwgan.depth import CameraConfig, DepthRenderer
+from graspwgan.fitted_planner import fitted_plans
 from graspwgan.grasp import GRASP_DIM, GRASP_TYPES, grasp_type_index, rotate_grasps_about_z
 from graspwgan.progress import track
 from graspwgan.rotations import quat_to_mat
 from graspwgan.scene import PrimitiveObject
-from graspwgan.superquadric import FitConfig, fit_superquadric
+from graspwgan.superquadric import FitConfig
 
 METHODS = ("baseline", "baseline_fitting", "gan")
 METHOD_NAMES = {"baseline": "Baseline", "baseline_fitting": "Baseline with fitting",
@@ -62,16 +63,11 @@ def fitted_grasp(depth: np.ndarray, obj: PrimitiveObject, cam: CameraConfig, fit
                  planner_cfg) -> tuple[np.ndarray, str]:
     """Planner grasp on the superquadric fitted to `depth`, in the world; and the fitted shape.
 
-    A failed fit yields a NaN grasp, which the simulator records as `invalid_grasp`.
+    No fit or no plan yields a NaN grasp, which the simulator records as `invalid_grasp`.
     """
-    try:
-        sq = fit_superquadric(depth, cam, fit_cfg)
-    except ValueError:
-        return np.full(GRASP_DIM, np.nan), "none"
-    estimate = sq.to_primitive(obj.object_id, fit_cfg, mass=obj.mass, friction=obj.friction)
-    g = rotate_grasps_about_z(planner_top_grasp(estimate, planner_cfg), sq.yaw)[0]
-    g[:2] += sq.center_xy
-    return g, estimate.shape
+    grasps, shape = fitted_plans(depth, obj.object_id, obj.mass, obj.friction, cam, fit_cfg,
+                                 planner_cfg, 1)
+    return (grasps[0] if len(grasps) else np.full(GRASP_DIM, np.nan)), shape
 
 
 def method_grasps(objects: list[PrimitiveObject], yaws: np.ndarray, images: np.ndarray,

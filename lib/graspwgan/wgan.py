@@ -22,6 +22,9 @@ generator loss (`generator_step`): `best_of_many_weight` pulls the nearest of
 towards the nearest grasp labelled for its image. With all of these the default profile's
 GAN went from 78.7% to 93.0% (docs/gan.md); with none of them, this is the paper's recipe.
 
+`init_from` starts a run from another dataset's trained generator and critic (the YCB
+generator from the primitives one: docs/ycb.md); the optimisers start afresh.
+
 All randomness after initialisation (z, α) comes from one CPU `torch.Generator`, saved in
 each checkpoint with the optimiser states and the weight average; the data order of epoch e
 depends only on (seed, e). A run resumed from a checkpoint therefore continues bit for bit on
@@ -89,6 +92,9 @@ class TrainConfig:
     best_of_many_weight: float = field(default=0.0, metadata=bounded(ge=0))
     nearest_label_weight: float = field(default=0.0, metadata=bounded(ge=0))
     samples_per_image: int = field(default=8, metadata=bounded(ge=1))
+    # start from another dataset's trained networks, models/<init_from> ("": fresh weights);
+    # their network config (the `model` section and the frame) must be this run's
+    init_from: str = ""
 
 
 @dataclass
@@ -156,6 +162,54 @@ def build_state(model_cfg: ModelConfig, train_cfg: TrainConfig, depth_range: Dep
                       torch.optim.Adam(generator.parameters(), lr=train_cfg.lr, betas=betas),
                       torch.optim.Adam(critic.parameters(), lr=train_cfg.lr, betas=betas), noise,
                       ema)
+
+
+def _normalised(config: dict[str, Any]) -> dict[str, Any]:
+    return json.loads(json.dumps(config))
+
+
+def load_init(state: TrainState, init_dir: Path, depth_range: DepthRange,
+              camera: CameraConfig | None) -> None:
+    """Copy the generator (into the weight average too) and the critic saved in `init_dir`.
+
+    Refused with a ConfigError when they were built with another network config, which
+    would otherwise fail later as a shape mismatch or, worse, load into the wrong frame."""
+    want = _normalised(network_config(state.generator.cfg, depth_range, camera))
+    for kind, module in (("generator", state.generator), ("critic", state.critic)):
+        path = init_dir / f"{kind}.pt"
+        if not path.is_file():
+            raise FileNotFoundError(f"train.init_from: no {kind} at {path}: train that "
+                                    "dataset first")
+        payload = torch.load(path, map_location="cpu", weights_only=True)
+        saved = _normalised(payload["config"])
+        if kind == "generator" and saved != want:
+            differs = [f"model.{k}" for k in sorted({**saved["model"], **want["model"]})
+                       if saved["model"].get(k) != want["model"].get(k)]
+            differs += [k for k in want if k != "model" and saved.get(k) != want[k]]
+            raise ConfigError(f"train.init_from: {path} was trained with another network "
+                              f"(differs in {', '.join(differs)}); model.frame is set by "
+                              "train.<dataset>.frame")
+        module.load_state_dict(payload["state_dict"])
+    if state.ema is not None:
+        state.ema.load_state_dict(state.generator.state_dict())
+
+
+def init_fingerprint(init_dir: Path | None) -> str:
+    """Hash of the initial networks' weights, so a checkpoint started from others is not
+    continued. Of the weights, not the files: a re-export of the same weights (train stage
+    rerun on a complete checkpoint) writes other bytes."""
+    if init_dir is None:
+        return ""
+    import hashlib
+
+    digest = hashlib.sha256()
+    for kind in ("generator", "critic"):
+        weights = torch.load(init_dir / f"{kind}.pt", map_location="cpu",
+                             weights_only=True)["state_dict"]
+        for name in sorted(weights):
+            digest.update(name.encode())
+            digest.update(weights[name].contiguous().numpy().tobytes())
+    return digest.hexdigest()
 
 
 def set_learning_rate(state: TrainState, cfg: TrainConfig, total_steps: int) -> None:
@@ -328,14 +382,20 @@ def run_epoch(state: TrainState, data: ShardDataset, cfg: TrainConfig,
 
 
 def resume_key(model_cfg: ModelConfig, train_cfg: TrainConfig, depth_range: DepthRange,
-               data: ShardDataset, camera: CameraConfig | None = None) -> dict[str, Any]:
-    """What must match for a checkpoint to be continued (JSON-normalised for comparison)."""
+               data: ShardDataset, camera: CameraConfig | None = None, init: str = ""
+               ) -> dict[str, Any]:
+    """What must match for a checkpoint to be continued (JSON-normalised for comparison);
+    `init` is `init_fingerprint` of the networks the run started from."""
     fixed = {"epochs"} if train_cfg.lr_decay != "none" else set()
     train = {k: v for k, v in asdict(train_cfg).items()
              if k not in RESUMABLE_CHANGES or k in fixed}
+    if not train_cfg.init_from:
+        del train["init_from"]  # the key of a fresh run, as before init_from existed
     key = {"network": network_config(model_cfg, depth_range, camera), "train": train,
            "data": data.fingerprint()}
-    return json.loads(json.dumps(key))
+    if init:
+        key["init"] = init
+    return _normalised(key)
 
 
 def save_checkpoint(state: TrainState, path: Path, key: dict[str, Any]) -> None:
@@ -425,11 +485,12 @@ class _Metrics:
 
 def train(data: ShardDataset, model_cfg: ModelConfig, train_cfg: TrainConfig,
           depth_range: DepthRange, out_dir: str | Path, *, camera: CameraConfig | None = None,
-          live_dir: str | Path | None = None,
+          live_dir: str | Path | None = None, init_dir: str | Path | None = None,
           on_epoch: Callable[[int, dict[str, float]], None] | None = None) -> TrainResult:
     """Train (or resume) and write `generator.pt`, `critic.pt` and `checkpoint.pt` in out_dir.
 
     `data` must read headings with the generator's frame (`ShardDataset(frame=...)`).
+    `init_dir`: start from the networks saved there (`train.<dataset>.init_from`).
     """
     if model_cfg.frame not in ("world", train_cfg.frame):
         raise ConfigError(f"model.frame is {model_cfg.frame!r}: the frame is set per dataset, "
@@ -439,7 +500,11 @@ def train(data: ShardDataset, model_cfg: ModelConfig, train_cfg: TrainConfig,
     if state.generator.frame.kind != "world" and data.frame != state.generator.frame:
         raise ValueError(f"train.frame is {train_cfg.frame!r} but the training data reads "
                          f"headings with {data.frame}: pass ShardDataset(frame=...) the same")
-    key = resume_key(model_cfg, train_cfg, depth_range, data, camera)
+    init_dir = None if init_dir is None else Path(init_dir)
+    if init_dir is not None:
+        load_init(state, init_dir, depth_range, camera)
+    key = resume_key(model_cfg, train_cfg, depth_range, data, camera,
+                     init_fingerprint(init_dir))
     ckpt_path = out_dir / "checkpoint.pt"
     note = try_resume(state, ckpt_path, key, train_cfg.epochs)
     resumed_from = state.epoch if note.startswith("resumed") else None

@@ -5,7 +5,9 @@ test objects one yaw per object would give a handful of trials). In every scene:
 
 - GAN: 5 grasps from z ~ U[-1,1]^n on the scene's depth image (seeded per scene);
 - discriminative: fresh GPD-style candidates for the turned object (seeded per scene, a
-  different stream from sample_ycb's), ranked by the ranker on the same image; its top 5.
+  different stream from sample_ycb's), ranked by the ranker on the same image; its top 5;
+- fitted planner (not in the paper; Table 1's "Baseline with fitting"): the planner's top 5
+  on the superquadric fitted to the same image.
 
 Every grasp is simulated. A scene succeeds *best of 5* if any of its grasps lifts the object,
 and *top-1* if the first one does (the GAN's first sample, the ranker's best). A method that
@@ -23,14 +25,18 @@ import pandas as pd
 
 from graspwgan.config import bounded
 from graspwgan.depth import CameraConfig, DepthRenderer
+from graspwgan.fitted_planner import fitted_plans
 from graspwgan.gpd import GpdConfig
+from graspwgan.planner import PlannerConfig
 from graspwgan.ranker import RankerNet, one_thread, predict
 from graspwgan.report import rate_cells
 from graspwgan.scene import MeshObject
+from graspwgan.superquadric import FitConfig
 from graspwgan.ycb_candidates import candidates_at_yaw, object_rng
 
-METHODS = ("gan", "discriminative")
-METHOD_NAMES = {"gan": "GAN", "discriminative": "Discriminative (GPD + ranker)"}
+METHODS = ("gan", "discriminative", "fitted_planner")
+METHOD_NAMES = {"gan": "GAN", "discriminative": "Discriminative (GPD + ranker)",
+                "fitted_planner": "Planner with fitting (superquadric)"}
 PAPER = {"gan": 0.671, "discriminative": 0.6875}  # best of 5, Patzelt et al. 2019
 GPD_STREAM = 1  # object_rng stream of evaluation candidates (sample_ycb uses 0)
 
@@ -73,7 +79,8 @@ def ranked_top(ranker: RankerNet, obj: MeshObject, yaw: float, image: np.ndarray
 
 def scene_grasps(objects: list[MeshObject], generator, ranker: RankerNet,
                  cfg: EvaluateYcbConfig, cam: CameraConfig, gpd_cfg: GpdConfig,
-                 progress: bool = True) -> pd.DataFrame:
+                 fit_cfg: FitConfig, planner_cfg: PlannerConfig, progress: bool = True
+                 ) -> pd.DataFrame:
     """One row per proposed grasp: method, object, scene, yaw, rank (0 = first), grasp."""
     from graspwgan.progress import track
 
@@ -88,7 +95,11 @@ def scene_grasps(objects: list[MeshObject], generator, ranker: RankerNet,
         gan = gan_top(generator, image, cfg.grasps, seed)
         disc, _ = ranked_top(ranker, by_id[oid], yaw, image, cfg.grasps, cam, gpd_cfg,
                              object_rng(cfg.seed, oid, GPD_STREAM + 100 * k))
-        for method, grasps in (("gan", gan), ("discriminative", disc)):
+        obj = by_id[oid]
+        fitted, _ = fitted_plans(image, oid, obj.mass, obj.friction, cam, fit_cfg, planner_cfg,
+                                 cfg.grasps)
+        for method, grasps in (("gan", gan), ("discriminative", disc),
+                               ("fitted_planner", fitted)):
             rows += [{"method": method, "object_id": oid, "scene": k, "yaw": yaw, "rank": r,
                       "grasp": g} for r, g in enumerate(grasps)]
     return pd.DataFrame(rows, columns=["method", "object_id", "scene", "yaw", "rank", "grasp"])
@@ -113,12 +124,14 @@ def scene_outcomes(trials: pd.DataFrame, object_ids: list[str], cfg: EvaluateYcb
 
 
 def evaluate_ycb(objects: list[MeshObject], generator, ranker: RankerNet,
-                 cfg: EvaluateYcbConfig, cam: CameraConfig, gpd_cfg: GpdConfig, sim_cfg,
-                 hand_cfg, progress: bool = True) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """Simulated per-grasp records and per-scene outcomes of both methods."""
+                 cfg: EvaluateYcbConfig, cam: CameraConfig, gpd_cfg: GpdConfig,
+                 fit_cfg: FitConfig, planner_cfg: PlannerConfig, sim_cfg, hand_cfg,
+                 progress: bool = True) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Simulated per-grasp records and per-scene outcomes of every method."""
     from graspwgan.evaluation import simulate_table
 
-    proposed = scene_grasps(objects, generator, ranker, cfg, cam, gpd_cfg, progress)
+    proposed = scene_grasps(objects, generator, ranker, cfg, cam, gpd_cfg, fit_cfg,
+                            planner_cfg, progress)
     trials = simulate_table(proposed, objects, sim_cfg, hand_cfg, progress)
     return trials, scene_outcomes(trials, [o.object_id for o in objects], cfg)
 
@@ -184,7 +197,7 @@ def ycb_cells(scenes: pd.DataFrame) -> pd.DataFrame:
     cells = rate_cells(long, "metric", "method", row_order=["best_of_k", "top1"],
                        column_order=list(METHODS))
     cells = cells[cells["metric"] != "Total"].reset_index(drop=True)
-    cells["paper"] = [PAPER[m] if k == "best_of_k" else float("nan")
+    cells["paper"] = [PAPER.get(m, float("nan")) if k == "best_of_k" else float("nan")
                       for k, m in zip(cells["metric"], cells["method"], strict=True)]
     return cells
 
@@ -215,9 +228,10 @@ def ycb_markdown(trials: pd.DataFrame, scenes: pd.DataFrame, timing: dict[str, f
         "MuJoCo. Cells: success rate (scenes/scenes; 95% Wilson interval).", "",
         markdown_grid(cells, "metric", "method", names), "",
         "## Beside the paper (best of 5)", "",
-        "| | " + " | ".join(METHOD_NAMES[m] for m in METHODS) + " |", "|---|---|---|",
-        "| Patzelt et al. 2019 | " + " | ".join(f"{100 * PAPER[m]:.2f}%" for m in METHODS)
-        + " |",
+        "| | " + " | ".join(METHOD_NAMES[m] for m in METHODS) + " |",
+        "|---" * (len(METHODS) + 1) + "|",
+        "| Patzelt et al. 2019 | " + " | ".join(
+            f"{100 * PAPER[m]:.2f}%" if m in PAPER else "–" for m in METHODS) + " |",
         "| this run | " + " | ".join(
             f"{100 * cells[(cells.metric == 'best_of_k') & (cells.method == m)].rate.iloc[0]:.1f}%"
             for m in METHODS) + " |", "",

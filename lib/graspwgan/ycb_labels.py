@@ -1,22 +1,36 @@
-"""Stage label@ycb's library: the ranker's top-k simulated candidates per training object.
+"""Stage label@ycb's library: the ranker's top-k simulated candidates per training object,
+plus the fitted planner's lifting grasps (plan_ycb) when `planned_top_k` > 0.
 
 The paper's YCB labels are the GPD-style pipeline's best grasps. Here the ranker orders each
 training object's simulated candidates (on the object's yaw-0 image) and the best `top_k` are
-kept. With `sim_filter` (the default, as for primitives) only candidates that lifted the object
-in simulation are eligible: their labels are already paid for by sample_ycb, and a GAN taught
-failing grasps learns to fail. An object none of whose candidates lifted gets no labels (counted
-in the stage's metrics). Without the filter the ranker's top_k are kept whatever they did.
+kept (source "ranker"). With `planned_top_k` > 0, the first that many of plan_ycb's grasps
+(the planner's order; score = −that index) are added (source "fitted_planner"); 0 gives the
+paper's labels alone. With `sim_filter` (the default, as for primitives) only candidates that
+lifted the object in simulation are eligible: their labels are already paid for by sample_ycb,
+and a GAN taught failing grasps learns to fail (the same filter applies to the plans). An
+object with no lifting grasp gets no labels (counted in the stage's metrics). Without the
+filter the ranker's top_k are kept whatever they did.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 import pandas as pd
 
+from graspwgan.config import bounded
 from graspwgan.labels import LabelConfig, labels_table
 from graspwgan.ranker import RankerNet
 from graspwgan.ycb_candidates import YcbImages
 from graspwgan.ycb_ranker import score_candidates, top_k_success
+
+
+@dataclass(frozen=True)
+class YcbLabelConfig(LabelConfig):
+    """`label.ycb`: LabelConfig plus the fitted planner's grasps kept per object."""
+
+    planned_top_k: int = field(default=0, metadata=bounded(ge=0))
 
 
 def select_top_k(candidates: pd.DataFrame, scores: np.ndarray, cfg: LabelConfig
@@ -50,12 +64,47 @@ def ranker_labels(net: RankerNet, candidates: pd.DataFrame, images: YcbImages,
     }
 
 
-def ycb_labels(cfg: LabelConfig) -> tuple[pd.DataFrame, dict]:
-    """label@ycb: the ranker's top candidates of each training object (`ranker_labels`)."""
+def planned_labels(plans: pd.DataFrame, cfg: YcbLabelConfig) -> pd.DataFrame:
+    """Label rows (source "fitted_planner") of each object's first `planned_top_k` plans,
+    among those that lifted with `sim_filter`."""
+    df = plans[plans["success"].astype(bool)] if cfg.sim_filter else plans
+    top = df.sort_values(["object_id", "candidate"]).groupby("object_id").head(cfg.planned_top_k)
+    ids, grasps, scores = [], [], []
+    for object_id, group in top.groupby("object_id", sort=True):
+        ids.append(str(object_id))
+        grasps.append(np.stack(group["grasp"].map(np.asarray).to_numpy()))
+        scores.append(-group["candidate"].to_numpy(np.float64))
+    return labels_table(ids, grasps, scores, source="fitted_planner")
+
+
+def with_planned(labels: pd.DataFrame, stats: dict, plans: pd.DataFrame, cfg: YcbLabelConfig,
+                 train_ids: set[str]) -> tuple[pd.DataFrame, dict]:
+    """The ranker's labels plus `planned_labels`, and the stats updated for both sources.
+
+    `train_ids`: the training objects with GPD candidates; those with plans are added to the
+    count of objects."""
+    planned = planned_labels(plans, cfg)
+    both = pd.concat([labels, planned], ignore_index=True) if len(planned) else labels
+    objects = len(set(train_ids) | set(plans["object_id"]))
+    return both, {**stats, "planned_top_k": cfg.planned_top_k, "objects": objects,
+                  "planned": len(plans), "planned_lifted": int(plans["success"].sum()),
+                  "grasps_ranker": len(labels), "grasps_fitted_planner": len(planned),
+                  "grasps": len(both),
+                  "objects_without_grasp": objects - both["object_id"].nunique()}
+
+
+def ycb_labels(cfg: YcbLabelConfig) -> tuple[pd.DataFrame, dict]:
+    """label@ycb: the ranker's top candidates of each training object (`ranker_labels`),
+    plus the fitted planner's (`with_planned`) when `cfg.planned_top_k` > 0."""
     from graspwgan.atomic import read_parquet
     from graspwgan.ranker import load_ranker
     from graspwgan.ycb_candidates import read_images
 
     candidates = read_parquet("data/ycb/candidates.parquet", "YCB candidates")
-    return ranker_labels(load_ranker("models/ranker.pt"), candidates,
-                         read_images("data/ycb/images.npz"), cfg)
+    labels, stats = ranker_labels(load_ranker("models/ranker.pt"), candidates,
+                                  read_images("data/ycb/images.npz"), cfg)
+    if cfg.planned_top_k == 0:
+        return labels, stats
+    train_ids = set(candidates.loc[candidates["split"] == "train", "object_id"])
+    return with_planned(labels, stats, read_parquet("data/ycb/plans.parquet", "YCB plans"),
+                        cfg, train_ids)

@@ -1,0 +1,65 @@
+"""Stage plan_ycb's library: planner grasps on superquadrics fitted to YCB training objects.
+
+The GPD-style labels teach a generator one grasp type (all-finger precision) on a few dozen
+objects, and it does not carry them to unseen objects (docs/ycb.md). The primitives planner,
+run on the superquadric fitted to each training object's yaw-0 depth image (as Table 1's
+"Baseline with fitting"), proposes the grasp types and placements that the primitives generator
+has learnt. Its best `candidates_per_object` are simulated on the true object; label@ycb keeps
+the ones that lifted. The planner never sees the mesh, only the image.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from graspwgan.config import bounded
+from graspwgan.depth import CameraConfig
+from graspwgan.fitted_planner import fitted_plans
+from graspwgan.planner import PlannerConfig
+from graspwgan.progress import track
+from graspwgan.scene import MeshObject
+from graspwgan.superquadric import FitConfig
+from graspwgan.ycb_candidates import YcbImages
+
+PLAN_COLUMNS = ["object_id", "candidate", "grasp", "fitted_shape", "success", "reason"]
+
+
+@dataclass(frozen=True)
+class PlanYcbConfig:
+    """params.yaml `plan_ycb`."""
+
+    candidates_per_object: int = field(metadata=bounded(ge=1))  # planner's best, simulated
+
+
+def object_plans(obj: MeshObject, images: YcbImages, cam: CameraConfig, fit_cfg: FitConfig,
+                 planner_cfg: PlannerConfig, cfg: PlanYcbConfig) -> pd.DataFrame:
+    """The (unsimulated) planned rows of one object, from its yaw-0 image, best first."""
+    grasps, shape = fitted_plans(images.of(obj.object_id)[0], obj.object_id, obj.mass,
+                                 obj.friction, cam, fit_cfg, planner_cfg,
+                                 cfg.candidates_per_object)
+    return pd.DataFrame({"object_id": obj.object_id, "candidate": np.arange(len(grasps),
+                                                                           dtype=np.int32),
+                         "grasp": list(grasps), "fitted_shape": shape})
+
+
+def plan_ycb(objects: list[MeshObject], images: YcbImages, cam: CameraConfig,
+             fit_cfg: FitConfig, planner_cfg: PlannerConfig, cfg: PlanYcbConfig, sim_cfg,
+             hand_cfg, progress: bool = True) -> pd.DataFrame:
+    """Simulated planned grasps of every object (table `PLAN_COLUMNS`), at yaw 0."""
+    from graspwgan.evaluation import evaluate_trials
+
+    frames = [object_plans(o, images, cam, fit_cfg, planner_cfg, cfg)
+              for o in track(objects, "plan_ycb fits", total=len(objects), enabled=progress)]
+    table = pd.concat(frames, ignore_index=True)
+    if table.empty:
+        return pd.DataFrame(columns=PLAN_COLUMNS)
+    by_id = {o.object_id: o for o in objects}
+    sim = evaluate_trials([by_id[i] for i in table["object_id"]], np.stack(table["grasp"]),
+                          None, sim_cfg, hand_cfg, progress=progress)
+    table["success"] = sim["success"].to_numpy(bool)
+    table["reason"] = sim["reason"].to_numpy(object)
+    table["grasp"] = table["grasp"].map(lambda g: np.asarray(g, np.float64).tolist())
+    return table[PLAN_COLUMNS]
