@@ -267,6 +267,6 @@ ranker:                # stage train_ranker (graspwgan.ranker): P(success | dept
 
 evaluate_ycb:          # stage evaluate_ycb (graspwgan.ycb_eval): best of 5 on the test objects
   seed: 0              # scene yaws, GAN latents, fresh GPD candidates
-  yaws_per_object: 8   # scenes per test object, each at a seeded yaw (3 test objects by default)
+  yaws_per_object: 8   # scenes per test object, each at a seeded yaw (15 test objects by default)
   grasps: 5            # best of this many (paper: 5)
   timing_repeats: 5    # median of this many timed runs of each method

@@ -75,6 +75,8 @@ def test_save_load_round_trip_and_wrong_file(cfg, tmp_path):
     assert np.allclose(predict(load_ranker(tmp_path / "ranker.pt"), depth, grasps),
                        predict(net, depth, grasps))
     assert predict(net, depth[0], grasps).shape == (8,)  # one image shared by all grasps
+    save_ranker(net, tmp_path / "again.pt", {"metrics": {"auc": np.float64(0.7)}})
+    assert (tmp_path / "again.pt").read_bytes() == (tmp_path / "ranker.pt").read_bytes()
     (tmp_path / "bad.pt").write_bytes(b"not a model")
     with pytest.raises(Exception, match="bad.pt|Weights|pickle|zip"):
         load_ranker(tmp_path / "bad.pt")

@@ -277,6 +277,17 @@ def test_init_from_starts_from_the_saved_networks_and_refuses_another_network(
               init_dir=tmp_path / "nowhere")
 
 
+def test_rerun_on_a_complete_checkpoint_writes_the_same_bytes(toy_dir: Path,
+                                                              tmp_path: Path) -> None:
+    """So DVC sees an unchanged model and does not rerun the stages that read it."""
+    cfg = dataclasses.replace(TRAIN, ema_decay=0.9, bn_batches=2)
+    train(dataset(toy_dir, cfg), MODEL, cfg, DEPTH, tmp_path)
+    first = {n: (tmp_path / n).read_bytes() for n in ("generator.pt", "critic.pt")}
+    again = train(dataset(toy_dir, cfg), MODEL, cfg, DEPTH, tmp_path)
+    assert again.epochs_run == 0
+    assert all((tmp_path / n).read_bytes() == b for n, b in first.items())
+
+
 def test_exported_generator_is_the_weight_average(toy_dir: Path, tmp_path: Path) -> None:
     from graspwgan.wgan import build_state, set_learning_rate
 

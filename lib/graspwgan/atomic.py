@@ -67,6 +67,21 @@ def write_text(text: str, path: str | Path) -> None:
         tmp.write_text(text)
 
 
+def write_torch(payload: object, path: str | Path) -> None:
+    """`torch.save` atomically, with the same bytes for the same payload.
+
+    Saved straight to the temporary file, torch names the archive inside after that file's
+    random name, so every save of equal weights differs and DVC reruns what depends on it."""
+    import io
+
+    import torch
+
+    buffer = io.BytesIO()
+    torch.save(payload, buffer)
+    with atomic_file(path) as tmp:
+        tmp.write_bytes(buffer.getvalue())
+
+
 def read_parquet(path: str | Path, what: str) -> pd.DataFrame:
     """Read a Parquet table, with an error naming the missing input and the stage that makes it."""
     path = Path(path)

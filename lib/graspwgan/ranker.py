@@ -22,7 +22,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from graspwgan.atomic import atomic_file
+from graspwgan.atomic import write_torch
 from graspwgan.config import bounded, from_dict
 from graspwgan.grasp import POS, QUAT, TYPE
 from graspwgan.rotations import quat_to_mat
@@ -195,8 +195,7 @@ def save_ranker(net: RankerNet, path: str | Path, extra: dict[str, Any] | None =
     payload = {"format": RANKER_FORMAT, "config": asdict(net.cfg),
                "state_dict": net.state_dict(),
                "extra": json.loads(json.dumps(extra or {}))}  # plain types: weights_only load
-    with atomic_file(path) as tmp:
-        torch.save(payload, tmp)
+    write_torch(payload, path)
 
 
 def load_ranker(path: str | Path) -> RankerNet:

@@ -43,7 +43,7 @@ from typing import Any, Literal
 
 import torch
 
-from graspwgan.atomic import atomic_file
+from graspwgan.atomic import write_torch
 from graspwgan.config import ConfigError, bounded
 from graspwgan.depth import CameraConfig
 from graspwgan.networks import (
@@ -408,8 +408,7 @@ def save_checkpoint(state: TrainState, path: Path, key: dict[str, Any]) -> None:
         "opt_g": state.opt_g.state_dict(), "opt_c": state.opt_c.state_dict(),
         "noise": state.noise.get_state(), "torch_rng": torch.get_rng_state(),
     }
-    with atomic_file(path) as tmp:
-        torch.save(payload, tmp)
+    write_torch(payload, path)
 
 
 def try_resume(state: TrainState, path: Path, key: dict[str, Any], epochs: int) -> str:
@@ -439,8 +438,7 @@ def save_model(module: Generator | Critic, kind: str, path: Path, epochs: int) -
     payload = {"format": MODEL_FORMAT.format(kind=kind), "epochs_trained": epochs,
                "config": network_config(module.cfg, module.depth_range, camera),
                "state_dict": {k: v.cpu() for k, v in module.state_dict().items()}}
-    with atomic_file(path) as tmp:
-        torch.save(payload, tmp)
+    write_torch(payload, path)
 
 
 def exported_generator(state: TrainState, data: ShardDataset, cfg: TrainConfig,
