@@ -30,6 +30,7 @@ stages:
     deps:
       - stages/plan_ycb.py
       - lib/graspwgan/ycb_plans.py
+      - lib/graspwgan/ycb_candidates.py
       - lib/graspwgan/fitted_planner.py
       - lib/graspwgan/superquadric.py
       - lib/graspwgan/planner.py

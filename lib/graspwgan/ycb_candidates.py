@@ -96,8 +96,6 @@ def sample_ycb(objects: list[MeshObject], splits: list[str], cam: CameraConfig,
                progress: bool = True) -> tuple[pd.DataFrame, np.ndarray]:
     """Simulated candidates of every object (table `CANDIDATE_COLUMNS`) and the depth images
     (objects, image_rotations, H, W) at `image_angles`."""
-    from graspwgan.evaluation import evaluate_trials
-
     frames, images = [], []
     renderer = DepthRenderer(cam)
     angles = image_angles(cfg.image_rotations)
@@ -105,14 +103,24 @@ def sample_ycb(objects: list[MeshObject], splits: list[str], cam: CameraConfig,
     for obj, split in track(pairs, "sample_ycb candidates", total=len(pairs), enabled=progress):
         frames.append(object_candidates(obj, split, cam, gpd_cfg, cfg))
         images.append(renderer.render_rotations(obj, angles))
-    table = pd.concat(frames, ignore_index=True)
+    table = with_outcomes(pd.concat(frames, ignore_index=True), objects, sim_cfg, hand_cfg,
+                          progress)
+    return table[CANDIDATE_COLUMNS], np.stack(images)
+
+
+def with_outcomes(table: pd.DataFrame, objects: list[MeshObject], sim_cfg, hand_cfg,
+                  progress: bool = True) -> pd.DataFrame:
+    """`table` (object_id, grasp at yaw 0) with each row's simulated `success` and `reason`,
+    its grasps as lists for Parquet."""
+    from graspwgan.evaluation import evaluate_trials
+
     by_id = {o.object_id: o for o in objects}
     sim = evaluate_trials([by_id[i] for i in table["object_id"]], np.stack(table["grasp"]),
                           None, sim_cfg, hand_cfg, progress=progress)
     table["success"] = sim["success"].to_numpy(bool)
     table["reason"] = sim["reason"].to_numpy(object)
     table["grasp"] = table["grasp"].map(lambda g: np.asarray(g, np.float64).tolist())
-    return table[CANDIDATE_COLUMNS], np.stack(images)
+    return table
 
 
 @dataclass(frozen=True)

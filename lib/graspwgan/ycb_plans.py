@@ -22,7 +22,7 @@ from graspwgan.planner import PlannerConfig
 from graspwgan.progress import track
 from graspwgan.scene import MeshObject
 from graspwgan.superquadric import FitConfig
-from graspwgan.ycb_candidates import YcbImages
+from graspwgan.ycb_candidates import YcbImages, with_outcomes
 
 PLAN_COLUMNS = ["object_id", "candidate", "grasp", "fitted_shape", "success", "reason"]
 
@@ -49,17 +49,9 @@ def plan_ycb(objects: list[MeshObject], images: YcbImages, cam: CameraConfig,
              fit_cfg: FitConfig, planner_cfg: PlannerConfig, cfg: PlanYcbConfig, sim_cfg,
              hand_cfg, progress: bool = True) -> pd.DataFrame:
     """Simulated planned grasps of every object (table `PLAN_COLUMNS`), at yaw 0."""
-    from graspwgan.evaluation import evaluate_trials
-
     frames = [object_plans(o, images, cam, fit_cfg, planner_cfg, cfg)
               for o in track(objects, "plan_ycb fits", total=len(objects), enabled=progress)]
     table = pd.concat(frames, ignore_index=True)
     if table.empty:
         return pd.DataFrame(columns=PLAN_COLUMNS)
-    by_id = {o.object_id: o for o in objects}
-    sim = evaluate_trials([by_id[i] for i in table["object_id"]], np.stack(table["grasp"]),
-                          None, sim_cfg, hand_cfg, progress=progress)
-    table["success"] = sim["success"].to_numpy(bool)
-    table["reason"] = sim["reason"].to_numpy(object)
-    table["grasp"] = table["grasp"].map(lambda g: np.asarray(g, np.float64).tolist())
-    return table[PLAN_COLUMNS]
+    return with_outcomes(table, objects, sim_cfg, hand_cfg, progress)[PLAN_COLUMNS]
