@@ -1,6 +1,7 @@
 # One-command set-up on a fresh machine: `make repro` runs the pipeline, `make test` the tests.
 # Both create the virtual environment first. torch is pinned to the CPU build for machines
-# without CUDA (a bare `torch` requirement would pull a multi-GB CUDA build).
+# without CUDA (a bare `torch` requirement would pull a multi-GB CUDA build); every other
+# package at the exact version of requirements.lock, so a fresh clone reproduces dvc.lock.
 PYTHON ?= python3.11
 VENV ?= .venv
 BIN := $(VENV)/bin
@@ -8,11 +9,11 @@ TORCH ?= torch==2.13.0
 
 .PHONY: install repro test lint bench clean paper
 
-$(BIN)/graspwgan: pyproject.toml
+$(BIN)/graspwgan: pyproject.toml requirements.lock
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q $(TORCH)
-	$(BIN)/pip install -q -e ".[dev]"
+	$(BIN)/pip install -q -c requirements.lock -e ".[dev]"
 	touch $@
 
 install: $(BIN)/graspwgan

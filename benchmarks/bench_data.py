@@ -17,13 +17,19 @@ from pathlib import Path
 import numpy as np
 import typer
 
-from graspwgan.augment import AugmentConfig, augment_objects, rotation_angles
-from graspwgan.config import load_section
-from graspwgan.depth import CameraConfig, DepthRenderer
-from graspwgan.labels import LabelConfig, keep_top_k, planner_labels
-from graspwgan.planner import PlannerConfig
-from graspwgan.primitives import PrimitivesConfig, objects_from_table, sample_primitives
-from graspwgan.shards import write_shards
+from graspwgan.core.config import load_section
+from graspwgan.core.params import (
+    AugmentConfig,
+    CameraConfig,
+    LabelConfig,
+    PlannerConfig,
+    PrimitivesConfig,
+)
+from graspwgan.data.augment import augment_objects, rotation_angles
+from graspwgan.data.labels import keep_top_k, planner_labels
+from graspwgan.data.shards import write_shards
+from graspwgan.objects.primitives import objects_from_table, sample_primitives
+from graspwgan.scene.depth import DepthRenderer
 
 PARAMS = Path(__file__).resolve().parents[1] / "params.yaml"
 
@@ -61,9 +67,9 @@ def data_path(prim: PrimitivesConfig, aug: AugmentConfig, top_k: int) -> dict[st
 
 
 def main(paper: bool = True) -> None:
-    prim = load_section(PARAMS, "primitives", PrimitivesConfig)
+    prim = load_section(PARAMS, "prep_primitives", PrimitivesConfig)
     aug = load_section(PARAMS, "augment.primitives", AugmentConfig)
-    top_k = load_section(PARAMS, "label.primitives", LabelConfig).top_k
+    top_k = load_section(PARAMS, "label_primitives", LabelConfig).top_k
     cam = load_section(PARAMS, "camera", CameraConfig)
     objs = objects_from_table(sample_primitives(dataclasses.replace(prim, n_train=300)))[:300]
     print(f"depth images/s/core (32x32, 16 yaws per compiled scene): {depth_rate(cam, objs):,.0f}")

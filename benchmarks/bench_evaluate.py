@@ -15,21 +15,25 @@ from pathlib import Path
 
 import typer
 
-from graspwgan.config import load_section
-from graspwgan.depth import CameraConfig
-from graspwgan.hand import HandConfig
-from graspwgan.planner import PlannerConfig
-from graspwgan.primitives import PrimitivesConfig, objects_from_table, sample_primitives
-from graspwgan.sampling import load_generator
-from graspwgan.superquadric import FitConfig
-from graspwgan.table1 import EvaluateConfig, evaluate_primitives
-from graspwgan.trial import SimulationConfig
+from graspwgan.core.config import load_section
+from graspwgan.core.params import (
+    CameraConfig,
+    EvaluateConfig,
+    FitConfig,
+    HandConfig,
+    PlannerConfig,
+    PrimitivesConfig,
+    SimulationConfig,
+)
+from graspwgan.gan.sampling import load_generator
+from graspwgan.objects.primitives import objects_from_table, sample_primitives
+from graspwgan.reports.table1 import evaluate_primitives
 
 PARAMS = Path(__file__).resolve().parents[1] / "params.yaml"
 
 
 def main(objects: int = 3000, workers: int = 2) -> None:
-    prim = load_section(PARAMS, "primitives", PrimitivesConfig)
+    prim = load_section(PARAMS, "prep_primitives", PrimitivesConfig)
     table = sample_primitives(dataclasses.replace(prim, n_train=1, n_test_per_shape=objects // 3))
     test = objects_from_table(table[table.split == "test"])
     sim = dataclasses.replace(load_section(PARAMS, "simulation", SimulationConfig),
@@ -37,7 +41,7 @@ def main(objects: int = 3000, workers: int = 2) -> None:
     generator, _ = load_generator("models/primitives")
     start = time.perf_counter()
     records, _ = evaluate_primitives(
-        test, generator, load_section(PARAMS, "evaluate", EvaluateConfig),
+        test, generator, load_section(PARAMS, "evaluate_primitives", EvaluateConfig),
         load_section(PARAMS, "camera", CameraConfig), load_section(PARAMS, "fitting", FitConfig),
         load_section(PARAMS, "planner", PlannerConfig), sim,
         load_section(PARAMS, "hand", HandConfig), progress=False)

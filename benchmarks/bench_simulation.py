@@ -13,22 +13,27 @@ import mujoco
 import numpy as np
 import pandas as pd
 
-from graspwgan.config import load_section
-from graspwgan.evaluation import evaluate_trials
-from graspwgan.grasp import make_grasp
-from graspwgan.hand import HandConfig
-from graspwgan.labels import LabelConfig
-from graspwgan.planner import PlannerConfig, plan_grasps
-from graspwgan.primitives import PrimitivesConfig, objects_from_table, sample_primitives
-from graspwgan.rotations import quat_canonical
-from graspwgan.trial import SimulationConfig, _model, _Trial
+from graspwgan.baselines.planner import plan_grasps
+from graspwgan.core.config import load_section
+from graspwgan.core.grasp import make_grasp
+from graspwgan.core.params import (
+    HandConfig,
+    LabelConfig,
+    PlannerConfig,
+    PrimitivesConfig,
+    SimulationConfig,
+)
+from graspwgan.core.rotations import quat_canonical
+from graspwgan.objects.primitives import objects_from_table, sample_primitives
+from graspwgan.sim.engine import evaluate_trials
+from graspwgan.sim.trial import Trial, compiled_model
 
-TOP_K = load_section("params.yaml", "label.primitives", LabelConfig).top_k
+TOP_K = load_section("params.yaml", "label_primitives", LabelConfig).top_k
 
 
 def step_rate(obj, grasp, hand: HandConfig, sim: SimulationConfig, steps: int = 3000) -> float:
     """mj_step/s of the hand-and-object model with the object held (6-10 active contacts)."""
-    trial = _Trial(_model(obj, 0.0, hand), grasp, sim)
+    trial = Trial(compiled_model(obj, 0.0, hand), grasp, sim)
     trial._place()
     trial.d.ctrl[:] = trial.closed
     mujoco.mj_step(trial.m, trial.d, nstep=300)
@@ -52,7 +57,7 @@ def main() -> None:
     hand = load_section(args.params, "hand", HandConfig)
     sim = load_section(args.params, "simulation", SimulationConfig)
     planner = load_section(args.params, "planner", PlannerConfig)
-    table = sample_primitives(load_section(args.params, "primitives", PrimitivesConfig))
+    table = sample_primitives(load_section(args.params, "prep_primitives", PrimitivesConfig))
     objects = objects_from_table(table)
     pairs = [(o, g) for o in objects for g in plan_grasps(o, planner, TOP_K)]
     no_grasp = [o for o in objects if len(plan_grasps(o, planner, TOP_K)) == 0]

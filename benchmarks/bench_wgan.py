@@ -19,15 +19,15 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from graspwgan.config import load_section
-from graspwgan.depth import CameraConfig
-from graspwgan.grasp import make_grasp
-from graspwgan.heading import HeadingFrame
-from graspwgan.networks import DepthRange, ModelConfig
-from graspwgan.sampling import sample_grasps
-from graspwgan.shard_data import ShardDataset
-from graspwgan.shards import ShardRows, write_shards
-from graspwgan.wgan import TrainConfig, build_state, run_epoch
+from graspwgan.core.config import load_section
+from graspwgan.core.grasp import make_grasp
+from graspwgan.core.params import CameraConfig, ModelConfig, TrainConfig
+from graspwgan.data.shards import ShardRows, write_shards
+from graspwgan.gan.batches import ShardDataset
+from graspwgan.gan.heading import HeadingFrame
+from graspwgan.gan.networks import DepthRange
+from graspwgan.gan.sampling import sample_grasps
+from graspwgan.gan.trainer import build_state, run_epoch
 
 PAPER_ROWS = 211_000
 
@@ -58,7 +58,7 @@ def bench_training(shards: Path, model: ModelConfig, cfg: TrainConfig, cam: Came
 
 def bench_sampling(model: ModelConfig, cam: CameraConfig) -> tuple[float, float]:
     """(median latency in ms of 5 grasps for one image, grasps/s for 1,024 images x 10)."""
-    from graspwgan.networks import Generator
+    from graspwgan.gan.networks import Generator
 
     depth = DepthRange(cam.near, cam.far)
     generator = Generator(model, depth, cam).eval()

@@ -4,7 +4,7 @@ Prints: seconds per object for prep_ycb (clean + CoACD + rest pose; with a cold 
 decomposition cache), seconds to produce 5 grasps for one object by the sampling part of
 sample-and-rank (GPD candidates, Shadow transform, table check), and, when the pipeline's
 models exist (models/ycb/generator.pt, models/ranker.pt), the time to produce 5 grasps for each
-YCB test object: GAN vs sample-and-rank (`graspwgan.ycb_eval.time_methods`; goal GAN >= 20x).
+YCB test object: GAN vs sample-and-rank (`graspwgan.reports.ycb.time_methods`; goal GAN >= 20x).
 
     python benchmarks/bench_ycb.py [--objects 4] [--names 025_mug,011_banana] [--prep/--no-prep]
 """
@@ -19,10 +19,10 @@ from pathlib import Path
 import numpy as np
 import typer
 
-from graspwgan.config import load_section
-from graspwgan.depth import CameraConfig
-from graspwgan.gpd import GpdConfig, shadow_candidates
-from graspwgan.ycb import PrepYcbConfig, objects_from_table, prep_ycb
+from graspwgan.baselines.gpd import shadow_candidates
+from graspwgan.core.config import load_section
+from graspwgan.core.params import CameraConfig, GpdConfig, PrepYcbConfig
+from graspwgan.objects.ycb import objects_from_table, prep_ycb
 
 PARAMS = Path(__file__).resolve().parents[1] / "params.yaml"
 
@@ -39,9 +39,10 @@ def bench_gan_vs_sample_and_rank(cam: CameraConfig, gpd: GpdConfig) -> None:
     """5 grasps per test object from the pipeline's own models and objects, both methods."""
     import pandas as pd
 
-    from graspwgan.ranker import load_ranker
-    from graspwgan.sampling import load_generator
-    from graspwgan.ycb_eval import EvaluateYcbConfig, time_methods
+    from graspwgan.baselines.ranker import load_ranker
+    from graspwgan.core.params import EvaluateYcbConfig
+    from graspwgan.gan.sampling import load_generator
+    from graspwgan.reports.ycb import time_methods
 
     root = PARAMS.parent
     needed = [root / "models/ycb/generator.pt", root / "models/ranker.pt",

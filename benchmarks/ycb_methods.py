@@ -15,17 +15,21 @@ import numpy as np
 import pandas as pd
 import typer
 
-from graspwgan.config import load_section
-from graspwgan.datasets import load_split
-from graspwgan.depth import CameraConfig, DepthRenderer
-from graspwgan.evaluation import simulate_table
-from graspwgan.fitted_planner import fitted_plans
-from graspwgan.hand import HandConfig
-from graspwgan.planner import PlannerConfig
-from graspwgan.superquadric import FitConfig
-from graspwgan.trial import SimulationConfig
-from graspwgan.ycb_candidates import object_rng
-from graspwgan.ycb_eval import EvaluateYcbConfig, gan_top, scene_outcomes, scene_yaws
+from graspwgan.baselines.fitted_planner import fitted_plans
+from graspwgan.core.config import load_section
+from graspwgan.core.params import (
+    CameraConfig,
+    EvaluateYcbConfig,
+    FitConfig,
+    HandConfig,
+    PlannerConfig,
+    SimulationConfig,
+)
+from graspwgan.objects.datasets import load_split
+from graspwgan.reports.ycb import gan_top, scene_outcomes, scene_yaws
+from graspwgan.scene.depth import DepthRenderer
+from graspwgan.sim.engine import simulate_table
+from graspwgan.ycb.candidates import object_rng
 
 PARAMS = Path("params.yaml")
 
@@ -40,7 +44,7 @@ def main(generator: Annotated[Path | None, typer.Option(help="a model dir, e.g. 
     by_id = {o.object_id: o for o in objects}
     renderer, rows = DepthRenderer(cam), []
     if generator is not None:
-        from graspwgan.sampling import load_generator
+        from graspwgan.gan.sampling import load_generator
 
         gen, _ = load_generator(generator)
     fit_cfg = load_section(PARAMS, "fitting", FitConfig)

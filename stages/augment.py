@@ -4,21 +4,21 @@ from pathlib import Path
 
 import typer
 
-from graspwgan.atomic import read_parquet
-from graspwgan.augment import AugmentConfig, augment_objects
-from graspwgan.config import load_section
-from graspwgan.datasets import load_split
-from graspwgan.depth import CameraConfig
-from graspwgan.progress import summary
-from graspwgan.shards import write_shards
+from graspwgan.core.atomic import read_parquet
+from graspwgan.core.params import Params, dataset_key
+from graspwgan.core.progress import summary
+from graspwgan.core.runner import run_app
+from graspwgan.data.augment import augment_objects
+from graspwgan.data.shards import write_shards
+from graspwgan.objects.datasets import load_split
 
 app = typer.Typer(add_completion=False)
 
 
-@app.command()
+@app.command(help=__doc__)
 def main(dataset: str = "primitives", params: Path = Path("params.yaml")) -> None:
-    cfg = load_section(params, f"augment.{dataset}", AugmentConfig)
-    cam = load_section(params, "camera", CameraConfig)
+    p = Params.load(params)
+    cfg, cam = p.augment[dataset_key(dataset)], p.camera
     train = load_split(dataset, "train")
     labels = read_parquet(f"data/labels/{dataset}.parquet", f"{dataset} grasp labels")
     rows = augment_objects(train, labels, cam, cfg, dataset)
@@ -29,4 +29,4 @@ def main(dataset: str = "primitives", params: Path = Path("params.yaml")) -> Non
 
 
 if __name__ == "__main__":
-    app()
+    run_app(app)

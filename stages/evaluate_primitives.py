@@ -5,41 +5,31 @@ from pathlib import Path
 import numpy as np
 import typer
 
-from graspwgan.atomic import write_parquet, write_text
-from graspwgan.config import load_section
-from graspwgan.datasets import load_split
-from graspwgan.depth import CameraConfig
-from graspwgan.hand import HandConfig
-from graspwgan.planner import PlannerConfig
-from graspwgan.progress import summary
-from graspwgan.report import write_json
-from graspwgan.sampling import load_generator
-from graspwgan.superquadric import FitConfig
-from graspwgan.table1 import (
-    EvaluateConfig,
+from graspwgan.core.atomic import write_json, write_parquet, write_text
+from graspwgan.core.params import (
+    Params,
+)
+from graspwgan.core.progress import summary
+from graspwgan.core.runner import run_app
+from graspwgan.gan.sampling import load_generator
+from graspwgan.objects.datasets import load_split
+from graspwgan.reports.table1 import (
     evaluate_primitives,
     table1_cells,
     table1_markdown,
     table1_metrics,
 )
-from graspwgan.trial import SimulationConfig
 
 app = typer.Typer(add_completion=False)
 
 
-@app.command()
+@app.command(help=__doc__)
 def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitives"),
          reports: Path = Path("reports")) -> None:
-    cfg = load_section(params, "evaluate", EvaluateConfig)
-    cam = load_section(params, "camera", CameraConfig)
-    fit_cfg = load_section(params, "fitting", FitConfig)
-    planner_cfg = load_section(params, "planner", PlannerConfig)
-    sim_cfg = load_section(params, "simulation", SimulationConfig)
-    hand_cfg = load_section(params, "hand", HandConfig)
+    p = Params.load(params)
     generator, _ = load_generator(model)
     objects = load_split("primitives", "test")
-    records, div = evaluate_primitives(objects, generator, cfg, cam, fit_cfg, planner_cfg,
-                                       sim_cfg, hand_cfg)
+    records, div = evaluate_primitives(objects, generator, p)
     trials = records.assign(grasp=records["grasp"].map(lambda g: np.asarray(g).tolist()))
     write_parquet(trials, "data/evaluation/primitives_trials.parquet")
     cells = table1_cells(records)
@@ -54,4 +44,4 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitiv
 
 
 if __name__ == "__main__":
-    app()
+    run_app(app)

@@ -6,22 +6,16 @@ from pathlib import Path
 import numpy as np
 import typer
 
-from graspwgan.atomic import write_parquet, write_text
-from graspwgan.config import load_section
-from graspwgan.datasets import load_split
-from graspwgan.depth import CameraConfig
-from graspwgan.gpd import GpdConfig
-from graspwgan.hand import HandConfig
-from graspwgan.planner import PlannerConfig
-from graspwgan.progress import summary
-from graspwgan.ranker import load_ranker
-from graspwgan.report import write_json
-from graspwgan.sampling import load_generator
-from graspwgan.superquadric import FitConfig
-from graspwgan.trial import SimulationConfig
-from graspwgan.ycb_eval import (
+from graspwgan.baselines.ranker import load_ranker
+from graspwgan.core.atomic import write_json, write_parquet, write_text
+from graspwgan.core.errors import GraspwganError
+from graspwgan.core.params import Params
+from graspwgan.core.progress import summary
+from graspwgan.core.runner import run_app
+from graspwgan.gan.sampling import load_generator
+from graspwgan.objects.datasets import load_split
+from graspwgan.reports.ycb import (
     METHODS,
-    EvaluateYcbConfig,
     evaluate_ycb,
     median_timing,
     time_methods,
@@ -33,24 +27,18 @@ from graspwgan.ycb_eval import (
 app = typer.Typer(add_completion=False)
 
 
-@app.command()
+@app.command(help=__doc__)
 def main(params: Path = Path("params.yaml"), model: Path = Path("models/ycb"),
          ranker_path: Path = Path("models/ranker.pt"), reports: Path = Path("reports")) -> None:
-    cfg = load_section(params, "evaluate_ycb", EvaluateYcbConfig)
-    cam = load_section(params, "camera", CameraConfig)
-    gpd_cfg = load_section(params, "gpd", GpdConfig)
-    sim_cfg = load_section(params, "simulation", SimulationConfig)
-    hand_cfg = load_section(params, "hand", HandConfig)
-    fit_cfg = load_section(params, "fitting", FitConfig)
-    planner_cfg = load_section(params, "planner", PlannerConfig)
+    p = Params.load(params)
+    cfg = p.evaluate_ycb
     generator, _ = load_generator(model)
     ranker = load_ranker(ranker_path)
     objects = load_split("ycb", "test")
     if not objects:
-        raise typer.BadParameter("the YCB objects table has no test objects")
-    trials, scenes = evaluate_ycb(objects, generator, ranker, cfg, cam, gpd_cfg, fit_cfg,
-                                  planner_cfg, sim_cfg, hand_cfg)
-    timing = median_timing([time_methods(o, generator, ranker, cfg, cam, gpd_cfg)
+        raise GraspwganError("the YCB objects table has no test objects")
+    trials, scenes = evaluate_ycb(objects, generator, ranker, p)
+    timing = median_timing([time_methods(o, generator, ranker, cfg, p.camera, p.gpd)
                             for o in objects])
     trials = trials.assign(grasp=trials["grasp"].map(lambda g: np.asarray(g).tolist()))
     write_parquet(trials, "data/evaluation/ycb_trials.parquet")
@@ -66,4 +54,4 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/ycb"),
 
 
 if __name__ == "__main__":
-    app()
+    run_app(app)

@@ -1,21 +1,22 @@
-"""Stage prep_primitives: sample the primitive objects table."""
+"""Stage prep_primitives: sample the seeded box, cylinder and sphere objects table."""
 
 from pathlib import Path
 
 import typer
 
-from graspwgan.atomic import write_parquet
-from graspwgan.config import load_section
-from graspwgan.primitives import PrimitivesConfig, sample_primitives
-from graspwgan.progress import summary
+from graspwgan.core.atomic import write_parquet
+from graspwgan.core.params import Params
+from graspwgan.core.progress import summary
+from graspwgan.core.runner import run_app
+from graspwgan.objects.primitives import sample_primitives
 
 app = typer.Typer(add_completion=False)
 
 
-@app.command()
+@app.command(help=__doc__)
 def main(params: Path = Path("params.yaml"),
          out: Path = Path("data/primitives/objects.parquet")) -> None:
-    cfg = load_section(params, "primitives", PrimitivesConfig)
+    cfg = Params.load(params).prep_primitives
     objects = sample_primitives(cfg)
     write_parquet(objects, out)
     counts = objects.groupby(["split", "shape"]).size().to_dict()
@@ -23,4 +24,4 @@ def main(params: Path = Path("params.yaml"),
 
 
 if __name__ == "__main__":
-    app()
+    run_app(app)

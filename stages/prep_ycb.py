@@ -5,18 +5,19 @@ from pathlib import Path
 
 import typer
 
-from graspwgan.atomic import atomic_dir, write_parquet, write_text
-from graspwgan.config import load_section
-from graspwgan.progress import summary
-from graspwgan.ycb import PrepYcbConfig, prep_ycb
+from graspwgan.core.atomic import atomic_dir, write_parquet, write_text
+from graspwgan.core.params import Params
+from graspwgan.core.progress import summary
+from graspwgan.core.runner import run_app
+from graspwgan.objects.ycb import prep_ycb
 
 app = typer.Typer(add_completion=False)
 
 
-@app.command()
+@app.command(help=__doc__)
 def main(params: Path = Path("params.yaml"), out: Path = Path("data/ycb/objects.parquet"),
          meshes: Path = Path("data/ycb/meshes")) -> None:
-    cfg = load_section(params, "prep_ycb", PrepYcbConfig)
+    cfg = Params.load(params).prep_ycb
     start = time.perf_counter()
     with atomic_dir(meshes) as tmp:
         objects, skipped = prep_ycb(cfg, tmp)
@@ -30,4 +31,4 @@ def main(params: Path = Path("params.yaml"), out: Path = Path("data/ycb/objects.
 
 
 if __name__ == "__main__":
-    app()
+    run_app(app)

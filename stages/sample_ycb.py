@@ -4,36 +4,25 @@ from pathlib import Path
 
 import typer
 
-from graspwgan.atomic import read_parquet, write_parquet
-from graspwgan.config import load_section
-from graspwgan.depth import CameraConfig
-from graspwgan.gpd import GpdConfig
-from graspwgan.hand import HandConfig
-from graspwgan.progress import summary
-from graspwgan.trial import SimulationConfig
-from graspwgan.ycb import objects_from_table
-from graspwgan.ycb_candidates import (
-    SampleYcbConfig,
-    YcbImages,
-    image_angles,
-    sample_ycb,
-    write_images,
+from graspwgan.core.atomic import read_parquet, write_parquet
+from graspwgan.core.params import (
+    Params,
 )
+from graspwgan.core.progress import summary
+from graspwgan.core.runner import run_app
+from graspwgan.objects.ycb import objects_from_table
+from graspwgan.ycb.candidates import YcbImages, image_angles, sample_ycb, write_images
 
 app = typer.Typer(add_completion=False)
 
 
-@app.command()
+@app.command(help=__doc__)
 def main(params: Path = Path("params.yaml"), data: Path = Path("data/ycb")) -> None:
-    cfg = load_section(params, "sample_ycb", SampleYcbConfig)
-    cam = load_section(params, "camera", CameraConfig)
-    gpd_cfg = load_section(params, "gpd", GpdConfig)
-    sim_cfg = load_section(params, "simulation", SimulationConfig)
-    hand_cfg = load_section(params, "hand", HandConfig)
+    p = Params.load(params)
+    cfg = p.sample_ycb
     table = read_parquet(data / "objects.parquet", "YCB objects table")
     objects = objects_from_table(table, data / "meshes")
-    candidates, images = sample_ycb(objects, table["split"].tolist(), cam, gpd_cfg, cfg,
-                                    sim_cfg, hand_cfg)
+    candidates, images = sample_ycb(objects, table["split"].tolist(), p)
     write_parquet(candidates, data / "candidates.parquet")
     ids = [o.object_id for o in objects]
     write_images(YcbImages(ids, image_angles(cfg.image_rotations), images), data / "images.npz")
@@ -44,4 +33,4 @@ def main(params: Path = Path("params.yaml"), data: Path = Path("data/ycb")) -> N
 
 
 if __name__ == "__main__":
-    app()
+    run_app(app)

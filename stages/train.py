@@ -9,24 +9,24 @@ from pathlib import Path
 
 import typer
 
-from graspwgan.config import load_section
-from graspwgan.depth import CameraConfig
-from graspwgan.heading import HeadingFrame
-from graspwgan.networks import DepthRange, ModelConfig
-from graspwgan.progress import console, make_progress, summary
-from graspwgan.shard_data import ShardDataset
-from graspwgan.wgan import TrainConfig, train
+from graspwgan.core.errors import ConfigError
+from graspwgan.core.params import Params, dataset_key
+from graspwgan.core.progress import console, make_progress, summary
+from graspwgan.core.runner import run_app
+from graspwgan.gan.batches import ShardDataset
+from graspwgan.gan.heading import HeadingFrame
+from graspwgan.gan.networks import DepthRange
+from graspwgan.gan.trainer import train
 
 app = typer.Typer(add_completion=False)
 
 
-@app.command()
+@app.command(help=__doc__)
 def main(dataset: str = "primitives", params: Path = Path("params.yaml")) -> None:
-    train_cfg = load_section(params, f"train.{dataset}", TrainConfig)
-    model_cfg = load_section(params, "model", ModelConfig)
-    cam = load_section(params, "camera", CameraConfig)
+    p = Params.load(params)
+    train_cfg, model_cfg, cam = p.train[dataset_key(dataset)], p.model, p.camera
     if train_cfg.init_from == dataset:
-        raise typer.BadParameter(f"train.{dataset}.init_from names the dataset itself")
+        raise ConfigError(f"train.{dataset}.init_from names the dataset itself")
     init_dir = Path("models") / train_cfg.init_from if train_cfg.init_from else None
     frame = HeadingFrame(train_cfg.frame, model_cfg.frame_table_margin, cam)
     data = ShardDataset(Path("data/shards") / dataset, train_cfg.batch_size, train_cfg.seed,
@@ -55,4 +55,4 @@ def main(dataset: str = "primitives", params: Path = Path("params.yaml")) -> Non
 
 
 if __name__ == "__main__":
-    app()
+    run_app(app)

@@ -5,24 +5,22 @@ from pathlib import Path
 
 import typer
 
-from graspwgan.atomic import read_parquet
-from graspwgan.config import load_section
-from graspwgan.depth import CameraConfig
-from graspwgan.progress import make_progress, summary
-from graspwgan.ranker import RankerConfig, save_ranker
-from graspwgan.report import write_json
-from graspwgan.ycb_candidates import read_images
-from graspwgan.ycb_ranker import fit_ranker
+from graspwgan.baselines.ranker import save_ranker
+from graspwgan.core.atomic import read_parquet, write_json
+from graspwgan.core.params import Params
+from graspwgan.core.progress import make_progress, summary
+from graspwgan.core.runner import run_app
+from graspwgan.ycb.candidates import read_images
+from graspwgan.ycb.ranking import fit_ranker
 
 app = typer.Typer(add_completion=False)
 
 
-@app.command()
+@app.command(help=__doc__)
 def main(params: Path = Path("params.yaml"), out: Path = Path("models/ranker.pt"),
          metrics_out: Path = Path("reports/metrics/ranker.json")) -> None:
-    cfg = load_section(params, "ranker", RankerConfig)
-    cam = load_section(params, "camera", CameraConfig)
-    cfg = dataclasses.replace(cfg, near=cam.near, far=cam.far)
+    p = Params.load(params)
+    cfg = dataclasses.replace(p.train_ranker, near=p.camera.near, far=p.camera.far)
     candidates = read_parquet("data/ycb/candidates.parquet", "YCB candidates")
     images = read_images("data/ycb/images.npz")
     with make_progress() as progress:
@@ -42,4 +40,4 @@ def main(params: Path = Path("params.yaml"), out: Path = Path("models/ranker.pt"
 
 
 if __name__ == "__main__":
-    app()
+    run_app(app)

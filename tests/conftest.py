@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from graspwgan.config import load_section
-from graspwgan.depth import CameraConfig
+from graspwgan.core.config import load_section
+from graspwgan.core.params import CameraConfig
 
 REPO = Path(__file__).resolve().parents[1]
 PARAMS = REPO / "params.yaml"

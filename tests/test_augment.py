@@ -6,13 +6,14 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from graspwgan.augment import AugmentConfig, augment_objects, object_phase, rotation_angles
-from graspwgan.depth import render_depth
-from graspwgan.grasp import make_grasp, rotate_grasps_about_z
-from graspwgan.labels import labels_table
-from graspwgan.rotations import quat_about_z, quat_conj, quat_mul, quat_to_mat
-from graspwgan.scene import PrimitiveObject
-from graspwgan.shards import SHARD_SCHEMA, read_shard_arrays, validate_shards, write_shards
+from graspwgan.core.grasp import make_grasp, rotate_grasps_about_z
+from graspwgan.core.params import AugmentConfig
+from graspwgan.core.rotations import quat_about_z, quat_conj, quat_mul, quat_to_mat
+from graspwgan.data.augment import augment_objects, object_phase, rotation_angles
+from graspwgan.data.labels import labels_table
+from graspwgan.data.shards import SHARD_SCHEMA, read_shard_arrays, validate_shards, write_shards
+from graspwgan.scene.depth import render_depth
+from graspwgan.scene.spec import PrimitiveObject
 
 BOX = PrimitiveObject("box-0", "box", (0.08, 0.05, 0.07), 0.1, 1.0)
 BALL = PrimitiveObject("ball-0", "sphere", (0.06, 0.06, 0.06), 0.1, 1.0)
@@ -77,7 +78,7 @@ def _labels(rng):
 def test_augment_rows_depth_and_shards(tmp_path, camera):
     rng = np.random.default_rng(1)
     objs, labels = _labels(rng)
-    cfg = AugmentConfig(rotations=4, rows_per_shard=7)
+    cfg = AugmentConfig(rotations=4, rows_per_shard=7, phase="random", seed=0)
     rows = augment_objects(objs, labels, camera, cfg, "toy", progress=False)
     assert len(rows) == (2 + 3) * 4
     # depth is re-rendered for the rotated object
@@ -101,7 +102,8 @@ def test_augment_rows_depth_and_shards(tmp_path, camera):
 def test_non_finite_grasp_is_refused(tmp_path, camera):
     rng = np.random.default_rng(2)
     objs, labels = _labels(rng)
-    rows = augment_objects(objs, labels, camera, AugmentConfig(2, 100), "toy", progress=False)
+    cfg = AugmentConfig(2, 100, "random", 0)
+    rows = augment_objects(objs, labels, camera, cfg, "toy", progress=False)
     rows.grasp[3, 0] = np.nan
     with pytest.raises(ValueError, match="non-finite"):
         write_shards(rows, tmp_path / "shards", 100)

@@ -4,9 +4,9 @@ from typing import Literal
 import pytest
 import yaml
 
-from graspwgan.config import ConfigError, bounded, from_dict, load_section
-from graspwgan.depth import CameraConfig
-from graspwgan.primitives import PrimitivesConfig
+from graspwgan.core.config import bounded, from_dict, load_section
+from graspwgan.core.errors import ConfigError
+from graspwgan.core.params import CameraConfig, PrimitivesConfig
 from tests.conftest import PARAMS
 
 
@@ -48,26 +48,26 @@ def test_missing_key_is_named():
 
 
 def test_repository_params_load():
-    load_section(PARAMS, "primitives", PrimitivesConfig)
+    load_section(PARAMS, "prep_primitives", PrimitivesConfig)
     load_section(PARAMS, "camera", CameraConfig)
 
 
 def test_unknown_key_in_params_file(tmp_path):
     data = yaml.safe_load(PARAMS.read_text())
-    data["primitives"]["n_trian"] = 3
+    data["prep_primitives"]["n_trian"] = 3
     path = tmp_path / "params.yaml"
     path.write_text(yaml.safe_dump(data))
-    with pytest.raises(ConfigError, match="primitives.n_trian: unknown parameter"):
-        load_section(path, "primitives", PrimitivesConfig)
+    with pytest.raises(ConfigError, match="prep_primitives.n_trian: unknown parameter"):
+        load_section(path, "prep_primitives", PrimitivesConfig)
 
 
 def test_inverted_range_is_rejected(tmp_path):
     data = yaml.safe_load(PARAMS.read_text())
-    data["primitives"]["box_edge"] = [0.2, 0.1]
+    data["prep_primitives"]["box_edge"] = [0.2, 0.1]
     path = tmp_path / "params.yaml"
     path.write_text(yaml.safe_dump(data))
-    with pytest.raises(ConfigError, match="primitives.box_edge"):
-        load_section(path, "primitives", PrimitivesConfig)
+    with pytest.raises(ConfigError, match="prep_primitives.box_edge"):
+        load_section(path, "prep_primitives", PrimitivesConfig)
 
 
 def test_missing_file_is_named(tmp_path):

@@ -5,8 +5,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from graspwgan.depth import CameraConfig, ray_directions, render_depth
-from graspwgan.scene import PrimitiveObject
+from graspwgan.core.params import CameraConfig
+from graspwgan.scene.depth import ray_directions, render_depth
+from graspwgan.scene.spec import PrimitiveObject
 
 
 def _obj(shape, size):
@@ -55,7 +56,7 @@ def test_box_rotation_changes_image_but_sphere_does_not(camera):
 
 
 def test_bad_camera_is_rejected():
-    from graspwgan.config import ConfigError
+    from graspwgan.core.errors import ConfigError
     with pytest.raises(ConfigError, match="camera.near"):
         CameraConfig(pos=(0, 0, 1), lookat=(0, 0, 0), fovy_deg=30, width=32, height=32,
                      near=2.0, far=1.0)

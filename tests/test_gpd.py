@@ -8,11 +8,12 @@ import numpy as np
 import pytest
 import trimesh
 
-from graspwgan.config import load_section
-from graspwgan.gpd import GpdConfig, sample_candidates, to_shadow_grasps
-from graspwgan.grasp import GRASP_TYPES, grasp_type_index, validation_error
-from graspwgan.rotations import quat_to_mat
-from graspwgan.scene import MeshObject
+from graspwgan.baselines.gpd import sample_candidates, to_shadow_grasps
+from graspwgan.core.config import load_section
+from graspwgan.core.grasp import GRASP_TYPES, grasp_type_index, validation_error
+from graspwgan.core.params import GpdConfig
+from graspwgan.core.rotations import quat_to_mat
+from graspwgan.scene.spec import MeshObject
 from tests.conftest import PARAMS
 
 SIZE = (0.06, 0.04, 0.08)
@@ -75,7 +76,7 @@ def test_no_object_no_candidates(tmp_path, camera, gpd_cfg):
 
 
 def test_shadow_candidates_keep_the_hand_above_the_table(box, camera, gpd_cfg):
-    from graspwgan.gpd import hand_lowest_point, shadow_candidates
+    from graspwgan.baselines.gpd import hand_lowest_point, shadow_candidates
     cands, grasps = shadow_candidates(box, camera, gpd_cfg, np.random.default_rng(0))
     assert 0 < len(cands) == len(grasps)
     assert np.all(hand_lowest_point(grasps) >= gpd_cfg.shadow_table_clearance)

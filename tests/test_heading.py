@@ -10,20 +10,21 @@ import pytest
 import torch
 from test_wgan import DEPTH, MODEL, TRAIN, write_toy_shards
 
-from graspwgan.config import ConfigError
-from graspwgan.depth import CameraConfig, render_depth
-from graspwgan.heading import (
+from graspwgan.core.errors import ConfigError
+from graspwgan.core.params import CameraConfig
+from graspwgan.core.rotations import quat_about_z, quat_canonical, quat_mul, quat_to_mat, rot_z
+from graspwgan.gan.batches import ShardDataset
+from graspwgan.gan.heading import (
     HeadingFrame,
     footprint_heading,
     half_turn_representative,
     turn_about_z,
 )
-from graspwgan.networks import Generator, from_network_space, to_network_space
-from graspwgan.rotations import quat_about_z, quat_canonical, quat_mul, quat_to_mat, rot_z
-from graspwgan.sampling import load_generator, sample_grasps
-from graspwgan.scene import PrimitiveObject
-from graspwgan.shard_data import ShardDataset
-from graspwgan.wgan import save_model, train
+from graspwgan.gan.networks import Generator, from_network_space, to_network_space
+from graspwgan.gan.sampling import load_generator, sample_grasps
+from graspwgan.gan.trainer import save_model, train
+from graspwgan.scene.depth import render_depth
+from graspwgan.scene.spec import PrimitiveObject
 
 BOX = PrimitiveObject("box", "box", (0.09, 0.05, 0.08), mass=0.1, friction=1.0)
 LYING = PrimitiveObject("cyl", "cylinder", (0.06, 0.06, 0.15), mass=0.1, friction=1.0)

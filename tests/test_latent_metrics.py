@@ -3,9 +3,10 @@
 import numpy as np
 import pytest
 
-from graspwgan.config import ConfigError
-from graspwgan.grasp import make_grasp
-from graspwgan.latent import LatentConfig, latent_grid, latent_metrics
+from graspwgan.core.errors import ConfigError
+from graspwgan.core.grasp import make_grasp
+from graspwgan.core.params import LatentConfig
+from graspwgan.reports.latent import latent_grid, latent_metrics
 
 CFG = LatentConfig(objects_per_shape=1, grid=6, dims=(0, 1), fixed_value=0.0, render_examples=0)
 

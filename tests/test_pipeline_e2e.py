@@ -17,22 +17,22 @@ from pathlib import Path
 import pytest
 import yaml
 
-from graspwgan.paramsets import write_profile
-from graspwgan.shards import validate_shards
+from graspwgan.core.profiles import write_profile
+from graspwgan.data.shards import validate_shards
 from tests.conftest import PARAMS, REPO
 
 TINY = {
-    "primitives": {"n_train": 6, "n_test_per_shape": 2},
+    "prep_primitives": {"n_train": 6, "n_test_per_shape": 2},
     "augment": {"primitives": {"rotations": 2, "rows_per_shard": 10},
                 "ycb": {"rotations": 2, "rows_per_shard": 10}},
     "train": {"primitives": {"epochs": 1, "batch_size": 8},
               "ycb": {"epochs": 1, "batch_size": 8}},
     "simulation": {"workers": 1},
-    "evaluate": {"diversity_samples": 2},
+    "evaluate_primitives": {"diversity_samples": 2},
     "latent": {"objects_per_shape": 1, "grid": 2, "render_examples": 0},
     "prep_ycb": {"max_objects": 2, "names": ["007_tuna_fish_can", "018_plum"]},
     "sample_ycb": {"candidates_per_object": 6, "image_rotations": 2},
-    "ranker": {"epochs": 2},
+    "train_ranker": {"epochs": 2},
     "evaluate_ycb": {"yaws_per_object": 1, "timing_repeats": 1},
 }
 
@@ -94,9 +94,9 @@ def _ran(log: str) -> set[str]:
 
 def test_repro_runs_the_dag_then_nothing(repo):
     log = _dvc(repo, "repro")
-    assert {"prep_primitives", "label@primitives", "augment@primitives", "train@primitives",
+    assert {"prep_primitives", "label_primitives", "augment@primitives", "train@primitives",
             "evaluate_primitives", "latent", "prep_ycb", "sample_ycb", "train_ranker",
-            "plan_ycb", "label@ycb", "augment@ycb", "train@ycb", "evaluate_ycb"} <= _ran(log)
+            "plan_ycb", "label_ycb", "augment@ycb", "train@ycb", "evaluate_ycb"} <= _ran(log)
     assert validate_shards(repo / "data/shards/primitives") == 6 * 2 * 2
     metrics = json.loads((repo / "reports/metrics/primitives.json").read_text())
     assert metrics["baseline"]["trials"] == 6
@@ -105,11 +105,25 @@ def test_repro_runs_the_dag_then_nothing(repo):
     assert _ran(_dvc(repo, "repro")) == set()
 
 
+def test_library_edit_shows_in_dvc_status_for_the_stages_that_run_it(repo):
+    source = repo / "lib/graspwgan/gan/sampling.py"
+    original = source.read_text()
+    source.write_text(original + "\n# an edit\n")
+    try:
+        changed = set(json.loads(_dvc(repo, "status", "--json")))
+    finally:
+        source.write_text(original)
+    assert {"train@primitives", "train@ycb", "evaluate_primitives", "evaluate_ycb",
+            "latent"} <= changed
+    assert not changed & {"prep_primitives", "label_primitives", "sample_ycb", "augment@ycb"}
+    assert json.loads(_dvc(repo, "status", "--json")) == {}
+
+
 def test_rotation_change_reruns_only_augment_and_after(repo):
     _set(repo, "augment.primitives.rotations", 3)
     ran = _ran(_dvc(repo, "repro"))
     assert "augment@primitives" in ran and "train@primitives" in ran
-    assert not ran & {"prep_primitives", "label@primitives"}
+    assert not ran & {"prep_primitives", "label_primitives"}
     assert validate_shards(repo / "data/shards/primitives") == 6 * 2 * 3
 
 
@@ -117,13 +131,13 @@ def test_branch_param_change_shows_in_params_and_metrics_diff(repo):
     _run(repo, "git", "add", "-A")
     _run(repo, "git", "commit", "-qm", "main results")
     _run(repo, "git", "checkout", "-qb", "fewer-samples")
-    _set(repo, "evaluate.diversity_samples", 3)
+    _set(repo, "evaluate_primitives.diversity_samples", 3)
     ran = _ran(_dvc(repo, "repro"))
     assert ran == {"evaluate_primitives"}
     _run(repo, "git", "add", "-A")
     _run(repo, "git", "commit", "-qm", "branch results")
     params = json.loads(_dvc(repo, "params", "diff", "main", "--json"))
-    assert params["params.yaml"]["evaluate.diversity_samples"]["new"] == 3
+    assert params["params.yaml"]["evaluate_primitives.diversity_samples"]["new"] == 3
     metrics = json.loads(_dvc(repo, "metrics", "diff", "main", "--json"))
     changed = metrics["reports/metrics/primitives.json"]
     assert changed["gan_diversity.samples_per_object"] == {"old": 2, "new": 3, "diff": 1}

@@ -5,14 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from graspwgan.config import load_section
-from graspwgan.grasp import GRASP_TYPES, grasp_type_index, validation_error
-from graspwgan.labels import LabelConfig
-from graspwgan.planner import PlannerConfig, candidate_grasps, plan_grasps
-from graspwgan.primitives import PrimitivesConfig, objects_from_table, sample_primitives
+from graspwgan.baselines.planner import candidate_grasps, plan_grasps
+from graspwgan.core.config import load_section
+from graspwgan.core.grasp import GRASP_TYPES, grasp_type_index, validation_error
+from graspwgan.core.params import LabelConfig, PlannerConfig, PrimitivesConfig
+from graspwgan.objects.primitives import objects_from_table, sample_primitives
 from tests.conftest import PARAMS
 
-TOP_K = load_section(PARAMS, "label.primitives", LabelConfig).top_k
+TOP_K = load_section(PARAMS, "label_primitives", LabelConfig).top_k
 
 
 
@@ -24,7 +24,7 @@ def cfg():
 @pytest.fixture(scope="module")
 def objects():
     return objects_from_table(sample_primitives(
-        load_section(PARAMS, "primitives", PrimitivesConfig)))[:30]
+        load_section(PARAMS, "prep_primitives", PrimitivesConfig)))[:30]
 
 
 def test_grasps_are_valid_and_top_k(cfg, objects):
@@ -53,7 +53,7 @@ def test_nearly_every_object_gets_a_grasp(cfg, objects):
 
 
 def test_large_ball_gets_power_small_box_precision(cfg):
-    from graspwgan.scene import PrimitiveObject
+    from graspwgan.scene.spec import PrimitiveObject
 
     ball = PrimitiveObject("b", "sphere", (0.1,) * 3, 0.2, 1.0)
     assert GRASP_TYPES[grasp_type_index(plan_grasps(ball, cfg, TOP_K)[0])] == "power"

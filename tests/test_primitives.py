@@ -2,13 +2,14 @@ import dataclasses
 
 import numpy as np
 
-from graspwgan.config import load_section
-from graspwgan.primitives import PrimitivesConfig, objects_from_table, sample_primitives
+from graspwgan.core.config import load_section
+from graspwgan.core.params import PrimitivesConfig
+from graspwgan.objects.primitives import objects_from_table, sample_primitives
 from tests.conftest import PARAMS
 
 
 def _cfg(**kw) -> PrimitivesConfig:
-    return dataclasses.replace(load_section(PARAMS, "primitives", PrimitivesConfig), **kw)
+    return dataclasses.replace(load_section(PARAMS, "prep_primitives", PrimitivesConfig), **kw)
 
 
 def test_counts_splits_and_disjointness():

@@ -7,10 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from graspwgan.config import ConfigError, from_dict, load_section
-from graspwgan.grasp import make_grasp
-from graspwgan.ranker import (
-    RankerConfig,
+from graspwgan.baselines.ranker import (
     RankerNet,
     class_weight,
     classification_metrics,
@@ -20,12 +17,16 @@ from graspwgan.ranker import (
     save_ranker,
     train_ranker,
 )
+from graspwgan.core.config import from_dict, load_section
+from graspwgan.core.errors import ConfigError
+from graspwgan.core.grasp import make_grasp
+from graspwgan.core.params import RankerConfig
 from tests.conftest import PARAMS
 
 
 @pytest.fixture(scope="module")
 def cfg() -> RankerConfig:
-    return dataclasses.replace(load_section(PARAMS, "ranker", RankerConfig), epochs=15)
+    return dataclasses.replace(load_section(PARAMS, "train_ranker", RankerConfig), epochs=15)
 
 
 def toy(n: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -9,19 +9,19 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from graspwgan.baselines.planner import plan_grasps
 from graspwgan.cli import app
-from graspwgan.config import load_section
-from graspwgan.evaluation import CRASH_ONCE_ENV, evaluate_trials
-from graspwgan.grasp import make_grasp
-from graspwgan.hand import HandConfig, HandIndex, compile_hand_scene
-from graspwgan.labels import LabelConfig
-from graspwgan.planner import PlannerConfig, plan_grasps
-from graspwgan.rotations import quat_canonical
-from graspwgan.scene import PrimitiveObject
-from graspwgan.trial import SimulationConfig, run_trial
+from graspwgan.core.config import load_section
+from graspwgan.core.grasp import make_grasp
+from graspwgan.core.params import HandConfig, LabelConfig, PlannerConfig, SimulationConfig
+from graspwgan.core.rotations import quat_canonical
+from graspwgan.scene.spec import PrimitiveObject
+from graspwgan.sim.engine import CRASH_ONCE_ENV, evaluate_trials
+from graspwgan.sim.hand import HandIndex, compile_hand_scene
+from graspwgan.sim.trial import run_trial
 from tests.conftest import PARAMS
 
-TOP_K = load_section(PARAMS, "label.primitives", LabelConfig).top_k
+TOP_K = load_section(PARAMS, "label_primitives", LabelConfig).top_k
 
 BOX = PrimitiveObject("box", "box", (0.05, 0.06, 0.07), 400 * 0.05 * 0.06 * 0.07, 1.0)
 
@@ -137,7 +137,7 @@ def test_cli_simulate_prints_outcome():
 
 
 def test_diverging_simulation_is_unstable_not_a_crash(cfgs, box_grasp, monkeypatch):
-    import graspwgan.trial as trial
+    import graspwgan.sim.trial as trial
 
     real_step = trial.mujoco.mj_step
 

@@ -3,10 +3,11 @@
 import numpy as np
 import pytest
 
-from graspwgan.config import load_section
-from graspwgan.depth import render_depth
-from graspwgan.scene import PrimitiveObject
-from graspwgan.superquadric import FitConfig, fit_superquadric, point_cloud
+from graspwgan.baselines.superquadric import fit_superquadric, point_cloud
+from graspwgan.core.config import load_section
+from graspwgan.core.params import FitConfig
+from graspwgan.scene.depth import render_depth
+from graspwgan.scene.spec import PrimitiveObject
 from tests.conftest import PARAMS
 
 # Stated tolerance: each full dimension within 12% or 6 mm (one pixel at this range is ~1 cm
@@ -54,10 +55,9 @@ def test_too_few_points_is_a_clear_error(camera, fit_cfg):
 def test_shape_the_planner_cannot_grasp_is_an_invalid_trial(camera, fit_cfg):
     """A box wider than the hand opens has no planner grasp: a NaN grasp recorded as
     invalid_grasp, not a crash of the whole Table 1 evaluation (seen at 3,000 objects)."""
-    from graspwgan.hand import HandConfig
-    from graspwgan.planner import PlannerConfig
-    from graspwgan.table1 import method_grasps
-    from graspwgan.trial import SimulationConfig, run_trial
+    from graspwgan.core.params import HandConfig, PlannerConfig, SimulationConfig
+    from graspwgan.reports.table1 import method_grasps
+    from graspwgan.sim.trial import run_trial
 
     obj = PrimitiveObject("wide", "box", (0.2, 0.2, 0.05), 0.5, 1.0)
     planner = load_section(PARAMS, "planner", PlannerConfig)

@@ -16,15 +16,15 @@ from conftest import PARAMS, REPO
 from typer.testing import CliRunner
 
 from graspwgan.cli import app
-from graspwgan.config import load_section
-from graspwgan.grasp import make_grasp, validation_error
-from graspwgan.networks import DepthRange, Generator, ModelConfig
-from graspwgan.rotations import quat_about_z
-from graspwgan.sampling import load_generator, sample_grasps, types_to_one_hot
-from graspwgan.shard_data import ShardDataError, ShardDataset
-from graspwgan.shards import ShardRows, write_shards
-from graspwgan.wgan import (
-    TrainConfig,
+from graspwgan.core.config import load_section
+from graspwgan.core.grasp import make_grasp, validation_error
+from graspwgan.core.params import ModelConfig, TrainConfig
+from graspwgan.core.rotations import quat_about_z
+from graspwgan.data.shards import ShardRows, write_shards
+from graspwgan.gan.batches import ShardDataError, ShardDataset
+from graspwgan.gan.networks import DepthRange, Generator
+from graspwgan.gan.sampling import load_generator, sample_grasps, types_to_one_hot
+from graspwgan.gan.trainer import (
     build_state,
     generator_step,
     gradient_penalty,
@@ -39,10 +39,14 @@ MODEL = ModelConfig(latent_dim=2, conv_channels=(4, 8), depth_features=16,
                     generator_hidden=(32, 32), critic_hidden=(32, 32), leaky_slope=0.2,
                     position_center=(0.0, 0.0, 0.12), position_half_extent=(0.25, 0.25, 0.25),
                     grasp_points=((0.041, -0.072, 0.117), (0.039, -0.077, 0.123),
-                                  (0.034, -0.081, 0.127), (0.01, -0.084, 0.06)))
+                                  (0.034, -0.081, 0.127), (0.01, -0.084, 0.06)),
+                    frame_table_margin=0.004)
+# the paper's recipe, small: world frame, no distance terms, no decay or weight average
 TRAIN = TrainConfig(epochs=1, batch_size=32, lr=1e-4, beta1=0.5, beta2=0.9, n_critic=5,
                     gp_lambda=10.0, seed=0, device="cpu", checkpoint_every=1,
-                    max_rows_in_memory=10_000)
+                    max_rows_in_memory=10_000, lr_decay="none", ema_decay=0.0, bn_batches=50,
+                    symmetry="none", frame="world", best_of_many_weight=0.0,
+                    nearest_label_weight=0.0, samples_per_image=8, init_from="")
 CENTRES = np.array([[0.15, 0.0, 0.10], [-0.15, 0.05, 0.15]])
 
 
@@ -243,8 +247,8 @@ def test_interrupted_run_with_decay_and_average_resumes_bit_for_bit(toy_dir: Pat
 
 def test_init_from_starts_from_the_saved_networks_and_refuses_another_network(
         toy_dir: Path, tmp_path: Path) -> None:
-    from graspwgan.config import ConfigError
-    from graspwgan.wgan import init_fingerprint, load_init
+    from graspwgan.core.errors import ConfigError
+    from graspwgan.gan.trainer import init_fingerprint, load_init
 
     train(dataset(toy_dir, TRAIN), MODEL, TRAIN, DEPTH, tmp_path / "first")
     saved = torch.load(tmp_path / "first" / "generator.pt", weights_only=True)["state_dict"]
@@ -289,7 +293,7 @@ def test_rerun_on_a_complete_checkpoint_writes_the_same_bytes(toy_dir: Path,
 
 
 def test_exported_generator_is_the_weight_average(toy_dir: Path, tmp_path: Path) -> None:
-    from graspwgan.wgan import build_state, set_learning_rate
+    from graspwgan.gan.trainer import build_state, set_learning_rate
 
     cfg = dataclasses.replace(TRAIN, epochs=2, lr_decay="linear", ema_decay=0.5)
     state = build_state(MODEL, cfg, DEPTH, torch.device("cpu"))
@@ -358,16 +362,16 @@ def test_train_stage_writes_models_and_metrics(tmp_path: Path,
 
     params = yaml.safe_load(PARAMS.read_text())
     params["model"] = dataclasses.asdict(MODEL)
-    params["train"] = {"toy": dataclasses.asdict(dataclasses.replace(TRAIN, epochs=2))}
+    params["train"]["primitives"] = dataclasses.asdict(dataclasses.replace(TRAIN, epochs=2))
     (tmp_path / "params.yaml").write_text(yaml.safe_dump(params))
-    write_toy_shards(tmp_path / "data" / "shards" / "toy", per_image=32)
+    write_toy_shards(tmp_path / "data" / "shards" / "primitives", per_image=32)
     monkeypatch.chdir(tmp_path)
-    result = CliRunner().invoke(stage, ["--dataset", "toy"])
+    result = CliRunner().invoke(stage, ["--dataset", "primitives"])
     assert result.exit_code == 0, result.output
     for name in ("generator.pt", "critic.pt", "checkpoint.pt"):
-        assert (tmp_path / "models" / "toy" / name).is_file()
-    assert (tmp_path / "reports" / "train" / "toy" / "metrics.json").is_file()
-    assert load_generator(tmp_path / "models" / "toy")[0].cfg == MODEL
+        assert (tmp_path / "models" / "primitives" / name).is_file()
+    assert (tmp_path / "reports" / "train" / "primitives" / "metrics.json").is_file()
+    assert load_generator(tmp_path / "models" / "primitives")[0].cfg == MODEL
 
 
 def test_wrong_column_type_is_named(tmp_path: Path) -> None:
@@ -381,8 +385,8 @@ def test_wrong_column_type_is_named(tmp_path: Path) -> None:
 
 
 def test_network_space_round_trip_and_grasp_point():
-    from graspwgan.networks import from_network_space, to_network_space
-    from graspwgan.rotations import quat_canonical, rotate_vec
+    from graspwgan.core.rotations import quat_canonical, rotate_vec
+    from graspwgan.gan.networks import from_network_space, to_network_space
 
     rng = np.random.default_rng(3)
     g = np.zeros((16, 11))
@@ -405,16 +409,17 @@ def test_network_space_round_trip_and_grasp_point():
 def test_params_grasp_points_sit_on_the_axis_of_planner_labels():
     """The params' per-type points are where the planner's grasps close: on a primitive's
     vertical axis (it stands at x = y = 0), whatever the grasp's yaw."""
-    from graspwgan.config import load_section
-    from graspwgan.grasp import rotate_grasps_about_z
-    from graspwgan.planner import PlannerConfig, candidate_grasps
-    from graspwgan.primitives import PrimitivesConfig, objects_from_table, sample_primitives
-    from graspwgan.rotations import rotate_vec
+    from graspwgan.baselines.planner import candidate_grasps
+    from graspwgan.core.config import load_section
+    from graspwgan.core.grasp import rotate_grasps_about_z
+    from graspwgan.core.params import PlannerConfig, PrimitivesConfig
+    from graspwgan.core.rotations import rotate_vec
+    from graspwgan.objects.primitives import objects_from_table, sample_primitives
 
     root = Path(__file__).resolve().parents[1] / "params.yaml"
     model = load_section(root, "model", ModelConfig)
     planner = load_section(root, "planner", PlannerConfig)
-    table = sample_primitives(load_section(root, "primitives", PrimitivesConfig))
+    table = sample_primitives(load_section(root, "prep_primitives", PrimitivesConfig))
     objects = objects_from_table(table.iloc[:60])
     radii = []
     for obj in objects:

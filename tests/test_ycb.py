@@ -9,19 +9,18 @@ import numpy as np
 import pytest
 import trimesh
 
-from graspwgan.config import load_section
-from graspwgan.depth import render_depth
-from graspwgan.hand import HandConfig
-from graspwgan.meshes import MeshError, load_mesh
-from graspwgan.trial import REASONS, SimulationConfig, run_trial
-from graspwgan.ycb import (
-    PrepYcbConfig,
+from graspwgan.core.config import load_section
+from graspwgan.core.params import HandConfig, PrepYcbConfig, SimulationConfig
+from graspwgan.objects.meshes import MeshError, load_mesh
+from graspwgan.objects.ycb import (
     assign_splits,
     list_sources,
     mesh_object,
     objects_from_table,
     prep_ycb,
 )
+from graspwgan.scene.depth import render_depth
+from graspwgan.sim.trial import REASONS, run_trial
 from tests.conftest import PARAMS
 
 SHARED_YCB = Path(__file__).resolve().parents[2] / "shared" / "ycb"
@@ -35,7 +34,7 @@ def cfg(tmp_path: Path) -> PrepYcbConfig:
 
 def _top_grasp(obj) -> np.ndarray:
     """A palm-down all-finger grasp just above the object (a smoke test, not a good grasp)."""
-    from graspwgan.grasp import make_grasp
+    from graspwgan.core.grasp import make_grasp
     palm_down = np.array([np.sqrt(0.5), np.sqrt(0.5), 0.0, 0.0])  # palm −Y = world −z
     return make_grasp(np.array([0.0, 0.0, obj.size[2] + 0.08]), palm_down,
                       "all_finger_precision")
@@ -118,7 +117,7 @@ def test_empty_file_and_wrong_units_are_errors(tmp_path):
 
 
 def test_too_big_for_the_hand_is_skipped(cfg, tmp_path):
-    from graspwgan.ycb import SkipObject
+    from graspwgan.objects.ycb import SkipObject
     with pytest.raises(SkipObject, match="aperture"):
         mesh_object(trimesh.creation.box((0.2, 0.2, 0.2)), "crate", tmp_path, cfg)
 

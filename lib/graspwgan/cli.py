@@ -1,6 +1,8 @@
 """The `graspwgan` console script: user utilities (simulate one grasp, sample grasps, ...).
 
-Pipeline stages are not here: each is `python -m stages.<name>`, run by DVC.
+Pipeline stages are not here: each is `python -m stages.<name>`, run by DVC. Each command
+imports what it needs inside its body: the library pulls in MuJoCo and torch, and
+`graspwgan --help` or a usage error should not wait seconds for them.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ def exp_args_command(profile: str, base: str = "params.yaml") -> None:
     """Print `-S key=value` arguments of a params profile, for `dvc exp run`."""
     import shlex
 
-    from graspwgan.paramsets import exp_args
+    from graspwgan.core.profiles import exp_args
 
     typer.echo(" ".join(shlex.quote(a) for a in exp_args(profile, base)))
 
@@ -47,14 +49,13 @@ def simulate(
 
     import numpy as np
 
-    from graspwgan.config import load_section
-    from graspwgan.hand import HandConfig
-    from graspwgan.planner import PlannerConfig, plan_grasps
-    from graspwgan.primitives import PrimitivesConfig
-    from graspwgan.scene import PrimitiveObject
-    from graspwgan.trial import SimulationConfig, run_trial
+    from graspwgan.baselines.planner import plan_grasps
+    from graspwgan.core.params import Params
+    from graspwgan.scene.spec import PrimitiveObject
+    from graspwgan.sim.trial import run_trial
 
-    prim = load_section(params, "primitives", PrimitivesConfig)
+    p = Params.load(params)
+    prim = p.prep_primitives
     sx, sy, sz = size
     volume = {"box": sx * sy * sz, "cylinder": np.pi * sx * sx / 4 * sz,
               "sphere": np.pi * sx ** 3 / 6}.get(shape)
@@ -70,23 +71,21 @@ def simulate(
             raise typer.BadParameter(f"not a list of numbers: {exc}",
                                      param_hint="--grasp") from exc
     else:
-        grasps = plan_grasps(obj, load_section(params, "planner", PlannerConfig),
-                             planner_rank + 1)
+        grasps = plan_grasps(obj, p.planner, planner_rank + 1)
         if planner_rank >= len(grasps):
             raise typer.BadParameter(f"the planner has only {len(grasps)} grasps for this object",
                                      param_hint="--planner-rank")
         g = grasps[planner_rank]
-    hand_cfg = load_section(params, "hand", HandConfig)
-    sim_cfg = load_section(params, "simulation", SimulationConfig)
+    hand_cfg, sim_cfg = p.hand, p.simulation
     if yaw:
-        from graspwgan.grasp import rotate_grasps_about_z
+        from graspwgan.core.grasp import rotate_grasps_about_z
 
         g = rotate_grasps_about_z(g, yaw)[0]
     out = run_trial(obj, g, hand_cfg, sim_cfg, yaw)
     result = {"object": {"shape": shape, "size": list(size), "mass": obj.mass},
               "grasp": np.round(g, 6).tolist(), **out.as_dict()}
     if render is not None:
-        from graspwgan.render import render_trial
+        from graspwgan.reports.render import render_trial
 
         result["pictures"] = [str(p) for p in render_trial(obj, g, hand_cfg, sim_cfg, render, yaw)]
     typer.echo(json.dumps(result, indent=2))
@@ -111,7 +110,7 @@ def sample(
     """Print grasps sampled from a trained generator for the given depth image(s)."""
     import numpy as np
 
-    from graspwgan.sampling import format_grasps, load_generator, sample_grasps
+    from graspwgan.gan.sampling import format_grasps, load_generator, sample_grasps
 
     if format not in ("json", "csv"):
         raise typer.BadParameter(f"--format must be json or csv, got {format!r}")
@@ -124,5 +123,12 @@ def sample(
     typer.echo(format_grasps(sample_grasps(generator, images, n, seed=seed), format), nl=False)
 
 
+def main() -> None:
+    """Entry point of the console script (errors as one line, see graspwgan.core.runner)."""
+    from graspwgan.core.runner import run_app
+
+    run_app(app)
+
+
 if __name__ == "__main__":
-    app()
+    main()

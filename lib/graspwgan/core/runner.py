@@ -1,0 +1,34 @@
+"""How every graspwgan command and stage runs its Typer app: a known error is one line on
+stderr, exit 2 for what the caller must fix (params, arguments) and 1 for a runtime failure;
+`--debug` (anywhere on the command line) or `GRASPWGAN_DEBUG=1` shows the traceback instead.
+
+Known errors are `GraspwganError` and the OS errors of a missing or unwritable file, whose
+messages already name the file. Anything else is a bug and keeps its traceback.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+import typer
+
+from graspwgan.core.errors import GraspwganError, exit_code
+
+DEBUG_ENV = "GRASPWGAN_DEBUG"
+KNOWN_ERRORS = (GraspwganError, FileNotFoundError, PermissionError, IsADirectoryError)
+
+
+def run_app(app: typer.Typer, argv: list[str] | None = None) -> None:
+    """Run `app` on `argv` (default: the process's arguments) and exit as described above."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in args or os.environ.get(DEBUG_ENV, "") not in ("", "0")
+    args = [a for a in args if a != "--debug"]
+    try:
+        app(args)
+    except KNOWN_ERRORS as exc:
+        if debug:
+            raise
+        message = " ".join(str(exc).split()) or type(exc).__name__
+        sys.stderr.write(f"error: {message}\n")
+        raise SystemExit(exit_code(exc)) from None

@@ -1,0 +1,125 @@
+"""The object's heading read off its depth image: an optional frame for the GAN's grasps.
+
+A conditional WGAN trained on yaw-rotated copies of each object has to learn that a box's
+grasps turn with the box. Ours did not: it placed grasps within ~1 cm, but the angle between
+its pinch line and the box's sides was uniform (docs/gan.md). With
+`train.<dataset>.frame: footprint` the networks never see that coupling: each image's heading
+is measured geometrically, and the grasps the networks see and produce are turned by it about
+the world z axis. In that frame a box's grasps no longer depend on its yaw. Alone it did not
+help (docs/gan.md, runs V-Z): the generator's headings stayed uniform in the new frame too.
+With the twin labels (`symmetry: half_turn`) and the generator's distance terms
+(graspwgan.gan.trainer) it is the primitives' default: GAN 78.7% -> 93.0% (runs BA-BQ).
+
+The heading is that of the long side of the object's footprint: the minimum-area rectangle
+around the back-projected object points (table points dropped), seen from above. For a box
+the hull edges lie on the box's edges, so this is exact up to the pixel sampling. Of the 50
+default test boxes, 39 are within 0.1°, 48 within 5°, the other two 7° and 15° off (the latter
+3.8 x 3.4 cm); a 9 x 5 cm box over a full turn: median 0°, at most 5° (tests/test_heading.py).
+About 0.5 ms an image on one core. For round footprints it is arbitrary but harmless: their
+grasps are symmetric about z. It is defined modulo π, so an asymmetric object's grasps jump
+by a half turn in this frame where its heading wraps: YCB objects stay in the world frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from scipy.spatial import ConvexHull, QhullError
+
+from graspwgan.core.params import CameraConfig
+from graspwgan.scene.depth import object_points
+
+FRAMES = ("world", "footprint")
+
+
+@dataclass(frozen=True)
+class HeadingFrame:
+    """How headings are read: `world` (always 0, the paper's frame) or `footprint`."""
+
+    kind: str
+    table_margin: float        # m; back-projected points below this height are the table
+    camera: CameraConfig | None  # needed for `footprint`: the image's back-projection
+
+    def __post_init__(self) -> None:
+        if self.kind not in FRAMES:
+            raise ValueError(f"frame: {self.kind!r} is not one of {', '.join(FRAMES)}")
+        if self.kind == "footprint" and self.camera is None:
+            raise ValueError("frame 'footprint' needs the camera that rendered the images")
+
+    def headings(self, depth_images: np.ndarray) -> np.ndarray:
+        """Heading (rad, float32) of each image (B, 32, 32) or (B, 1024), in metres."""
+        if self.kind == "world":
+            return np.zeros(len(depth_images), dtype=np.float32)
+        assert self.camera is not None
+        return footprint_headings(depth_images, self.camera, self.table_margin)
+
+
+def footprint_headings(depth_images: np.ndarray, cam: CameraConfig,
+                       table_margin: float) -> np.ndarray:
+    """`footprint_heading` of each image; the back-projection is done for all at once."""
+    points, keep = object_points(depth_images, cam, table_margin)
+    return np.array([_long_side_angle(p[k, :2]) for p, k in zip(points, keep, strict=True)],
+                    dtype=np.float32)
+
+
+def footprint_heading(depth: np.ndarray, cam: CameraConfig, table_margin: float) -> float:
+    """Angle in [0, π) of the long side of the object's footprint; 0 without a footprint."""
+    return float(footprint_headings(np.asarray(depth)[None], cam, table_margin)[0])
+
+
+def _long_side_angle(xy: np.ndarray) -> float:
+    """Long-side direction of the minimum-area rectangle around points xy (rotating calipers:
+    one of the rectangle's sides lies on a hull edge)."""
+    if len(xy) < 3:
+        return 0.0
+    try:
+        hull = xy[ConvexHull(xy).vertices]
+    except QhullError:  # collinear or coincident points: no area to orient
+        return 0.0
+    edges = np.roll(hull, -1, axis=0) - hull
+    candidates = np.arctan2(edges[:, 1], edges[:, 0]) % (np.pi / 2)
+    c, s = np.cos(candidates), np.sin(candidates)
+    along = hull @ np.stack([c, s])       # (hull points, candidates)
+    across = hull @ np.stack([-s, c])
+    length, width = np.ptp(along, axis=0), np.ptp(across, axis=0)
+    best = int(np.argmin(length * width))
+    angle = candidates[best] + (np.pi / 2 if width[best] > length[best] else 0.0)
+    return float(angle % np.pi)
+
+
+def turn_about_z(grasps: torch.Tensor, angle: torch.Tensor) -> torch.Tensor:
+    """Grasps (N, 11) turned by `angle` (N,) about the world z axis through the origin.
+
+    The same motion as the rotation augmentation applies to object and grasp together. The
+    quaternion keeps qw >= 0, the form the networks use.
+    """
+    half = angle.to(grasps.dtype).unsqueeze(1) / 2
+    cz, sz = torch.cos(half), torch.sin(half)
+    c, s = torch.cos(2 * half), torch.sin(2 * half)
+    x, y = grasps[:, 0:1], grasps[:, 1:2]
+    position = torch.cat([c * x - s * y, s * x + c * y, grasps[:, 2:3]], dim=1)
+    w, qx, qy, qz = grasps[:, 3:4], grasps[:, 4:5], grasps[:, 5:6], grasps[:, 6:7]
+    quat = torch.cat([cz * w - sz * qz, cz * qx - sz * qy, cz * qy + sz * qx, cz * qz + sz * w],
+                     dim=1)
+    quat = torch.where(quat[:, :1] < 0, -quat, quat)
+    return torch.cat([position, quat, grasps[:, 7:]], dim=1)
+
+
+def half_turn_representative(grasps: torch.Tensor) -> torch.Tensor:
+    """Each grasp, or its twin turned by π about the z axis: the one whose palm z axis has
+    y >= 0 (train.<dataset>.symmetry: half_turn).
+
+    On an object that looks the same after a half turn about its vertical axis, a grasp and
+    its twin are the same grasp. The planner ranks such twins equally, so its top 2 for a box
+    are often one grasp at two headings: two modes 180° apart, which the generator did not
+    learn (its headings spread uniformly). One representative per pair leaves one mode: boxes
+    alone went from 14% to 65% in the footprint frame, though all shapes together did worse
+    (docs/gan.md). The palm z axis is horizontal in every planner grasp (and in the footprint
+    frame of a box, never along x), so the choice is well defined there.
+    """
+    w, x, y, z = grasps[:, 3], grasps[:, 4], grasps[:, 5], grasps[:, 6]
+    palm_z_y = 2.0 * (y * z - w * x)  # row 1, column 2 of the rotation matrix
+    twin = turn_about_z(grasps, torch.full_like(w, torch.pi))
+    return torch.where((palm_z_y < 0).unsqueeze(1), twin, grasps)

@@ -1,0 +1,132 @@
+"""Sampling grasps from a trained generator, vectorised over images and latents.
+
+Each image is encoded once and its features are repeated for its `n` latents, so a batch of
+B images × n grasps costs B encoder passes and B·n passes of the small MLP head.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from graspwgan.core.grasp import GRASP_DIM, GRASP_TYPES, QUAT, TYPE
+from graspwgan.core.rotations import quat_canonical
+from graspwgan.gan.networks import (
+    DEPTH_PIXELS,
+    MODEL_FORMAT,
+    Generator,
+    configs_from_dict,
+    from_network_space,
+)
+
+GENERATOR_FILE = "generator.pt"
+CHUNK_ROWS = 1 << 16  # grasps per forward pass: bounds memory for very large requests
+
+
+def load_generator(model_dir: str | Path) -> tuple[Generator, dict[str, Any]]:
+    """The generator saved by training (a model dir or the .pt file), in eval mode, on CPU."""
+    path = Path(model_dir)
+    if path.is_dir():
+        path = path / GENERATOR_FILE
+    if not path.is_file():
+        raise FileNotFoundError(f"no generator at {path}: run the train stage first")
+    payload = torch.load(path, map_location="cpu", weights_only=True)
+    if payload.get("format") != MODEL_FORMAT.format(kind="generator"):
+        raise ValueError(f"{path} is not a graspwgan generator (format {payload.get('format')!r})")
+    model_cfg, depth_range, camera = configs_from_dict(payload["config"])
+    generator = Generator(model_cfg, depth_range, camera)
+    generator.load_state_dict(payload["state_dict"])
+    generator.eval()
+    return generator, payload["config"]
+
+
+def _depth_tensor(depth_images: np.ndarray) -> torch.Tensor:
+    depth = np.asarray(depth_images, dtype=np.float32)
+    if depth.ndim == 3 and depth.shape[1:] == (32, 32):
+        depth = depth.reshape(len(depth), DEPTH_PIXELS)
+    if depth.ndim != 2 or depth.shape[1] != DEPTH_PIXELS:
+        raise ValueError(f"depth images must have shape (B, 32, 32) or (B, {DEPTH_PIXELS}), "
+                         f"got {depth.shape}")
+    if not np.all(np.isfinite(depth)):
+        raise ValueError("depth images contain NaN or infinite values")
+    return torch.from_numpy(np.ascontiguousarray(depth))
+
+
+def _latents(b: int, n: int, dim: int, seed: int | None, z: np.ndarray | None) -> torch.Tensor:
+    """(B, n, dim) latents: given explicitly (shared (n, dim) or per image), or U[-1,1] seeded."""
+    if z is None:
+        rng = torch.Generator().manual_seed(0 if seed is None else seed)
+        return torch.rand(b, n, dim, generator=rng) * 2.0 - 1.0
+    zt = torch.as_tensor(np.asarray(z, dtype=np.float32))
+    if zt.ndim == 2:
+        zt = zt.expand(b, *zt.shape)
+    if zt.shape != (b, n, dim):
+        raise ValueError(f"z must have shape ({n}, {dim}) or ({b}, {n}, {dim}), got "
+                         f"{tuple(zt.shape)}")
+    return zt
+
+
+def sample_grasps(generator: Generator, depth_images: np.ndarray, n_per_image: int = 1,
+                  seed: int | None = 0, z: np.ndarray | None = None,
+                  device: str | torch.device = "cpu") -> np.ndarray:
+    """Grasps (B, n, 11) in the contract form (metres, unit q with qw >= 0, type softmax).
+
+    `depth_images` are in metres. Without `z`, latents are U[-1,1]^latent_dim from `seed`;
+    with `z` ((n, latent_dim) shared by all images, or (B, n, latent_dim)), `n_per_image` is
+    taken from it — e.g. a latent grid for the paper's Fig. 3. The grasps come back in the world
+    frame: turned by each image's heading when the generator has one (`train.<dataset>.frame`).
+    """
+    depth = _depth_tensor(depth_images)
+    dim = generator.cfg.latent_dim
+    n = n_per_image if z is None else int(np.shape(z)[-2])
+    if n < 1:
+        raise ValueError(f"n_per_image must be >= 1, got {n}")
+    latents = _latents(len(depth), n, dim, seed, z).reshape(-1, dim)
+    generator = generator.to(device).eval()
+    heading = torch.from_numpy(generator.frame.headings(depth.numpy())).repeat_interleave(n)
+    turn = generator.frame.kind != "world"
+    out = torch.empty(len(latents), GRASP_DIM)
+    with torch.inference_mode():
+        features = generator.encode(depth.to(device)).repeat_interleave(n, dim=0)
+        for start in range(0, len(latents), CHUNK_ROWS):
+            sl = slice(start, start + CHUNK_ROWS)
+            grasps = generator.decode(latents[sl].to(device), features[sl])
+            out[sl] = from_network_space(grasps, generator.cfg,
+                                         heading[sl].to(device) if turn else None).cpu()
+    grasps = out.numpy().astype(np.float64).reshape(len(depth), n, GRASP_DIM)
+    grasps[..., QUAT] = quat_canonical(grasps[..., QUAT])  # exact unit length in float64
+    return grasps
+
+
+def types_to_one_hot(grasps: np.ndarray) -> np.ndarray:
+    """A copy with the type softmax replaced by the one-hot of its argmax, for simulation."""
+    out = np.array(grasps, dtype=np.float64, copy=True)
+    index = np.argmax(out[..., TYPE], axis=-1)
+    out[..., TYPE] = np.eye(TYPE.stop - TYPE.start)[index]
+    return out
+
+
+def format_grasps(grasps: np.ndarray, fmt: str) -> str:
+    """Grasps (B, n, 11) as JSON records or CSV rows, each with its image and sample index."""
+    names = ["px", "py", "pz", "qw", "qx", "qy", "qz", *(f"t{i}" for i in range(4))]
+    records = [
+        {"image": b, "sample": i, "type": GRASP_TYPES[int(np.argmax(g[TYPE]))],
+         **{k: float(v) for k, v in zip(names, g, strict=True)}}
+        for b, per_image in enumerate(grasps) for i, g in enumerate(per_image)
+    ]
+    if fmt == "json":
+        return json.dumps(records, indent=1) + "\n"
+    if fmt == "csv":
+        buffer = io.StringIO()
+        writer = csv.DictWriter(buffer, fieldnames=["image", "sample", *names, "type"],
+                                lineterminator="\n")
+        writer.writeheader()
+        writer.writerows(records)
+        return buffer.getvalue()
+    raise ValueError(f"unknown format {fmt!r} (json or csv)")

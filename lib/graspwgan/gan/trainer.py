@@ -1,0 +1,495 @@
+"""Training of the conditional WGAN-GP (Patzelt et al. 2019, eqs. 1 and 2).
+
+Critic loss  L_C = E[C(x̃|d)] − E[C(x|d)] + λ E[(‖∇_x̂ C(x̂|d)‖₂ − 1)²],
+             x̃ = G(z|d), x̂ = αx + (1−α)x̃, α ~ U[0,1], z ~ U[-1,1]^n, with x, x̃, x̂ for the same
+             depth image d and the gradient taken w.r.t. the grasp input only.
+Generator    L_G = −E[C(G(z|d)|d)], one step after every `n_critic` critic steps.
+
+Every critic step consumes one real batch, so an epoch is one pass over the data by the
+critic. Two stabilisers, both params (Gulrajani et al. decay the learning rate linearly to zero
+in their CIFAR-10 runs; the weight average is Yazıcı et al. 2019): `lr_decay: linear` scales
+both learning rates by 1 − step/total_steps, and `ema_decay` > 0 keeps an exponential moving
+average of the generator's weights, which is what `generator.pt` holds. Its batch-norm
+statistics are re-estimated over training batches at export, because the running statistics
+of the live generator belong to other weights. Without them one run's lift success swung
+between 36% and 64% from one evaluation to the next (docs/gan.md, run B).
+
+Two options change the frame the labels are learnt in: `frame: footprint` turns them by the
+heading read off each image, and `symmetry: half_turn` trains each as one of its twin pair on
+a half-turn symmetric object (graspwgan.gan.heading). Two weights add distance terms to the
+generator loss (`generator_step`): `best_of_many_weight` pulls the nearest of
+`samples_per_image` samples towards each real grasp, `nearest_label_weight` pulls every sample
+towards the nearest grasp labelled for its image. With all of these the default profile's
+GAN went from 78.7% to 93.0% (docs/gan.md); with none of them, this is the paper's recipe.
+
+`init_from` starts a run from another dataset's trained generator and critic (the YCB
+generator from the primitives one: docs/ycb.md); the optimisers start afresh.
+
+All randomness after initialisation (z, α) comes from one CPU `torch.Generator`, saved in
+each checkpoint with the optimiser states and the weight average; the data order of epoch e
+depends only on (seed, e). A run resumed from a checkpoint therefore continues bit for bit on
+CPU.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from graspwgan.core.atomic import write_torch
+from graspwgan.core.errors import ConfigError
+from graspwgan.core.params import CameraConfig, ModelConfig, TrainConfig
+from graspwgan.gan.batches import Batch, ShardDataset
+from graspwgan.gan.networks import (
+    MODEL_FORMAT,
+    Critic,
+    DepthRange,
+    Generator,
+    network_config,
+    to_network_space,
+)
+
+CHECKPOINT_FORMAT = "graspwgan.checkpoint/2"
+# Train settings that may change between an interrupted run and its resumption (`epochs` only
+# without lr decay: the linear schedule's slope depends on it).
+RESUMABLE_CHANGES = ("epochs", "checkpoint_every", "device")
+BN_EPOCH = 2**31 - 1  # data order of the BN re-estimate: a pseudo-epoch no run reaches
+
+
+
+
+@dataclass
+class TrainState:
+    """Everything that evolves during training; a checkpoint is exactly this."""
+
+    generator: Generator
+    critic: Critic
+    opt_g: torch.optim.Adam
+    opt_c: torch.optim.Adam
+    noise: torch.Generator
+    ema: Generator | None = None  # weight average of `generator` (train.ema_decay > 0)
+    epoch: int = 0  # completed epochs
+    step: int = 0   # critic steps so far (generator steps at every n_critic-th)
+    history: list[dict[str, float]] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    history: list[dict[str, float]]
+    epochs_run: int          # epochs trained in this call (0 if the checkpoint was complete)
+    resumed_from: int | None  # completed epochs found in the checkpoint, None if fresh
+    note: str                # why a checkpoint was or was not used
+    seconds: float
+    samples_per_s: float
+    data_wait_fraction: float
+
+
+def resolve_device(name: str) -> torch.device:
+    """`auto` → CUDA when available, else CPU; `cuda` without a GPU is an error."""
+    if name == "cuda" and not torch.cuda.is_available():
+        raise RuntimeError("train.device is 'cuda' but no CUDA device is available")
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    return torch.device(name)
+
+
+def gradient_penalty(score: Callable[[torch.Tensor], torch.Tensor], real: torch.Tensor,
+                     fake: torch.Tensor, alpha: torch.Tensor, gp_lambda: float) -> torch.Tensor:
+    """λ·mean((‖∇ score(x̂)‖ − 1)²) at x̂ = α·real + (1−α)·fake, differentiable (eq. 2)."""
+    interp = (alpha * real + (1.0 - alpha) * fake).detach().requires_grad_(True)
+    (grad,) = torch.autograd.grad(score(interp).sum(), interp, create_graph=True)
+    return gp_lambda * ((grad.norm(dim=1) - 1.0) ** 2).mean()
+
+
+def uniform_latent(n: int, dim: int, rng: torch.Generator, device: torch.device) -> torch.Tensor:
+    """z ~ U[-1, 1]^dim, drawn on the CPU generator so CPU and CUDA runs see the same z."""
+    return (torch.rand(n, dim, generator=rng) * 2.0 - 1.0).to(device)
+
+
+def build_state(model_cfg: ModelConfig, train_cfg: TrainConfig, depth_range: DepthRange,
+                device: torch.device, camera: CameraConfig | None = None) -> TrainState:
+    """Freshly initialised networks and optimisers, seeded from `train.seed`.
+
+    The networks' frame is the dataset's (`train_cfg.frame`), whatever `model_cfg.frame` says.
+    """
+    model_cfg = replace(model_cfg, frame=train_cfg.frame)
+    torch.manual_seed(train_cfg.seed)
+    generator = Generator(model_cfg, depth_range, camera).to(device)
+    critic = Critic(model_cfg, depth_range).to(device)
+    betas = (train_cfg.beta1, train_cfg.beta2)
+    noise = torch.Generator().manual_seed(train_cfg.seed + 1)
+    ema = copy.deepcopy(generator) if train_cfg.ema_decay > 0 else None
+    return TrainState(generator, critic,
+                      torch.optim.Adam(generator.parameters(), lr=train_cfg.lr, betas=betas),
+                      torch.optim.Adam(critic.parameters(), lr=train_cfg.lr, betas=betas), noise,
+                      ema)
+
+
+def _normalised(config: dict[str, Any]) -> dict[str, Any]:
+    return json.loads(json.dumps(config))
+
+
+def load_init(state: TrainState, init_dir: Path, depth_range: DepthRange,
+              camera: CameraConfig | None) -> None:
+    """Copy the generator (into the weight average too) and the critic saved in `init_dir`.
+
+    Refused with a ConfigError when they were built with another network config, which
+    would otherwise fail later as a shape mismatch or, worse, load into the wrong frame."""
+    want = _normalised(network_config(state.generator.cfg, depth_range, camera))
+    for kind, module in (("generator", state.generator), ("critic", state.critic)):
+        path = init_dir / f"{kind}.pt"
+        if not path.is_file():
+            raise FileNotFoundError(f"train.init_from: no {kind} at {path}: train that "
+                                    "dataset first")
+        payload = torch.load(path, map_location="cpu", weights_only=True)
+        saved = _normalised(payload["config"])
+        if kind == "generator" and saved != want:
+            differs = [f"model.{k}" for k in sorted({**saved["model"], **want["model"]})
+                       if saved["model"].get(k) != want["model"].get(k)]
+            differs += [k for k in want if k != "model" and saved.get(k) != want[k]]
+            raise ConfigError(f"train.init_from: {path} was trained with another network "
+                              f"(differs in {', '.join(differs)}); model.frame is set by "
+                              "train.<dataset>.frame")
+        module.load_state_dict(payload["state_dict"])
+    if state.ema is not None:
+        state.ema.load_state_dict(state.generator.state_dict())
+
+
+def init_fingerprint(init_dir: Path | None) -> str:
+    """Hash of the initial networks' weights, so a checkpoint started from others is not
+    continued. Of the weights, not the files: a re-export of the same weights (train stage
+    rerun on a complete checkpoint) writes other bytes."""
+    if init_dir is None:
+        return ""
+    import hashlib
+
+    digest = hashlib.sha256()
+    for kind in ("generator", "critic"):
+        weights = torch.load(init_dir / f"{kind}.pt", map_location="cpu",
+                             weights_only=True)["state_dict"]
+        for name in sorted(weights):
+            digest.update(name.encode())
+            digest.update(weights[name].contiguous().numpy().tobytes())
+    return digest.hexdigest()
+
+
+def set_learning_rate(state: TrainState, cfg: TrainConfig, total_steps: int) -> None:
+    """`lr_decay: linear`: both rates fall from `lr` at step 0 to 0 at `total_steps`.
+
+    A function of the step count alone, so a resumed run follows the same schedule."""
+    if cfg.lr_decay == "none":
+        return
+    lr = cfg.lr * max(0.0, 1.0 - state.step / total_steps)
+    for opt in (state.opt_g, state.opt_c):
+        for group in opt.param_groups:
+            group["lr"] = lr
+
+
+@torch.no_grad()
+def update_ema(state: TrainState, decay: float) -> None:
+    """ema ← decay·ema + (1 − decay)·generator, after each generator step."""
+    if state.ema is None:
+        return
+    for avg, live in zip(state.ema.parameters(), state.generator.parameters(), strict=True):
+        avg.lerp_(live, 1.0 - decay)
+
+
+@torch.no_grad()
+def recalibrate_batch_norm(generator: Generator, data: ShardDataset, batches: int,
+                           seed: int, device: torch.device) -> None:
+    """Re-estimate `generator`'s batch-norm statistics as plain means over training batches.
+
+    Deterministic: the data order of a fixed pseudo-epoch and latents from `seed`."""
+    norms = [m for m in generator.modules() if isinstance(m, torch.nn.modules.batchnorm._BatchNorm)]
+    momenta = [m.momentum for m in norms]
+    for m in norms:
+        m.reset_running_stats()
+        m.momentum = None  # cumulative average
+    generator.train()
+    rng = torch.Generator().manual_seed(seed)
+    stream = iter(data.epoch(BN_EPOCH))
+    for _ in range(min(batches, len(data))):
+        depth = torch.from_numpy(next(stream).depth).to(device)
+        generator(uniform_latent(len(depth), generator.cfg.latent_dim, rng, device), depth)
+    for m, momentum in zip(norms, momenta, strict=True):
+        m.momentum = momentum
+    generator.eval()
+
+
+def critic_step(state: TrainState, depth: torch.Tensor, real: torch.Tensor,
+                cfg: TrainConfig) -> dict[str, float]:
+    """One critic update on a batch of (depth, real grasp in network space)."""
+    n, device = len(real), real.device
+    z = uniform_latent(n, state.generator.cfg.latent_dim, state.noise, device)
+    alpha = torch.rand(n, 1, generator=state.noise).to(device)
+    with torch.no_grad():
+        fake = state.generator(z, depth)
+    features = state.critic.encode(depth)
+    real_score = state.critic.head(real, features).mean()
+    fake_score = state.critic.head(fake, features).mean()
+    gp = gradient_penalty(lambda x: state.critic.head(x, features), real, fake, alpha,
+                          cfg.gp_lambda)
+    loss = fake_score - real_score + gp
+    state.opt_c.zero_grad(set_to_none=True)
+    loss.backward()
+    state.opt_c.step()
+    return {"critic_loss": loss.item(), "wasserstein": (real_score - fake_score).item(),
+            "gradient_penalty": gp.item()}
+
+
+def grasp_distance(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    """Distance of network-space grasps (..., 11): position + rotation + type.
+
+    Position: Euclidean, in network units. Rotation: sin of half the angle between the two
+    rotations (q and −q are one rotation). Type: total variation between the type vectors.
+    Each term lies in about [0, 1], so none of them dominates.
+    """
+    position = (a[..., :3] - b[..., :3]).norm(dim=-1)
+    cos_half = (a[..., 3:7] * b[..., 3:7]).sum(dim=-1)
+    rotation = (1.0 - cos_half**2).clamp_min(1e-8).sqrt()
+    types = 0.5 * (a[..., 7:] - b[..., 7:]).abs().sum(dim=-1)
+    return position + rotation + types
+
+
+def generator_step(state: TrainState, depth: torch.Tensor, labels: torch.Tensor,
+                   cfg: TrainConfig) -> dict[str, float]:
+    """One generator update: −critic score, plus two distance terms when they have weight.
+
+    `labels` (n, M, 11) is each image's label set in network space, the batch's own grasp
+    first. Both terms draw `samples_per_image` latents per image and measure `grasp_distance`:
+
+    - best of many (Bhattacharyya et al. 2018): the sample nearest to the row's own grasp is
+      pulled towards it. Unlike a regression it does not average the modes of a label set;
+      each label pulls only its nearest sample. It is the direct pull towards a box's heading
+      that the critic alone did not give.
+    - nearest label: every sample is pulled towards the nearest grasp of its image's set. A
+      continuous generator must cross from one mode to the next somewhere in z; the samples
+      there, between the labels, were the box grasps that failed (docs/gan.md).
+
+    The critic's depth features carry no gradient to G.
+    """
+    n = len(depth)
+    weighted = cfg.best_of_many_weight > 0 or cfg.nearest_label_weight > 0
+    k = cfg.samples_per_image if weighted else 1
+    z = uniform_latent(n * k, state.generator.cfg.latent_dim, state.noise, depth.device)
+    with torch.no_grad():
+        features = state.critic.encode(depth)
+    own = state.generator.encode(depth)
+    fake = state.generator.decode(z, own.repeat_interleave(k, dim=0))
+    adversarial = -state.critic.head(fake, features.repeat_interleave(k, dim=0)).mean()
+    losses = {"generator_loss": adversarial.item()}
+    loss = adversarial
+    if cfg.best_of_many_weight > 0:
+        nearest = grasp_distance(fake.view(n, k, -1), labels[:, None, 0])
+        best_of_many = nearest.min(dim=1).values.mean()
+        loss = loss + cfg.best_of_many_weight * best_of_many
+        losses["best_of_many"] = best_of_many.item()
+    if cfg.nearest_label_weight > 0:
+        to_labels = grasp_distance(fake.view(n, k, 1, -1), labels[:, None])
+        nearest_label = to_labels.min(dim=2).values.mean()
+        loss = loss + cfg.nearest_label_weight * nearest_label
+        losses["nearest_label"] = nearest_label.item()
+    state.opt_g.zero_grad(set_to_none=True)
+    loss.backward()
+    state.opt_g.step()
+    return losses
+
+
+def network_labels(batch: Batch, model_cfg: ModelConfig, cfg: TrainConfig,
+                   device: torch.device) -> torch.Tensor:
+    """The batch's label sets (n, M, 11) in network space; [:, 0] are its own grasps."""
+    n, size = batch.labels.shape[:2]
+    heading = None
+    if batch.heading is not None:
+        heading = torch.from_numpy(batch.heading).to(device).repeat_interleave(size)
+    flat = torch.from_numpy(batch.labels.reshape(n * size, -1)).to(device)
+    return to_network_space(flat, model_cfg, heading,
+                            half_turn=cfg.symmetry == "half_turn").view(n, size, -1)
+
+
+def run_epoch(state: TrainState, data: ShardDataset, cfg: TrainConfig,
+              device: torch.device) -> dict[str, float]:
+    """Train one epoch; return the epoch means of the losses and timing figures."""
+    state.generator.train()
+    state.critic.train()
+    sums = {"critic_loss": 0.0, "wasserstein": 0.0, "gradient_penalty": 0.0}
+    g_sums: dict[str, float] = {}
+    g_steps = 0
+    wait, start, batches = 0.0, time.perf_counter(), iter(data.epoch(state.epoch))
+    for _ in range(len(data)):
+        t0 = time.perf_counter()
+        batch = next(batches)
+        depth = torch.from_numpy(batch.depth).to(device)
+        labels = network_labels(batch, state.generator.cfg, cfg, device)
+        real = labels[:, 0]
+        wait += time.perf_counter() - t0
+        set_learning_rate(state, cfg, cfg.epochs * len(data))
+        for key, value in critic_step(state, depth, real, cfg).items():
+            sums[key] += value
+        state.step += 1
+        if state.step % cfg.n_critic == 0:
+            for key, value in generator_step(state, depth, labels, cfg).items():
+                g_sums[key] = g_sums.get(key, 0.0) + value
+            g_steps += 1
+            update_ema(state, cfg.ema_decay)
+    seconds = time.perf_counter() - start
+    metrics = {k: v / len(data) for k, v in sums.items()}
+    metrics.update({k: v / g_steps for k, v in g_sums.items()})
+    metrics.update(epoch_seconds=seconds, data_wait_fraction=wait / seconds,
+                   samples_per_s=len(data) * data.batch_size / seconds)
+    state.epoch += 1
+    state.history.append(metrics)
+    return metrics
+
+
+def resume_key(model_cfg: ModelConfig, train_cfg: TrainConfig, depth_range: DepthRange,
+               data: ShardDataset, camera: CameraConfig | None = None, init: str = ""
+               ) -> dict[str, Any]:
+    """What must match for a checkpoint to be continued (JSON-normalised for comparison);
+    `init` is `init_fingerprint` of the networks the run started from."""
+    fixed = {"epochs"} if train_cfg.lr_decay != "none" else set()
+    train = {k: v for k, v in asdict(train_cfg).items()
+             if k not in RESUMABLE_CHANGES or k in fixed}
+    if not train_cfg.init_from:
+        del train["init_from"]  # the key of a fresh run, as before init_from existed
+    key = {"network": network_config(model_cfg, depth_range, camera), "train": train,
+           "data": data.fingerprint()}
+    if init:
+        key["init"] = init
+    return _normalised(key)
+
+
+def save_checkpoint(state: TrainState, path: Path, key: dict[str, Any]) -> None:
+    """Write the whole training state atomically (tmp file, then rename)."""
+    payload = {
+        "format": CHECKPOINT_FORMAT, "resume_key": key, "epoch": state.epoch,
+        "step": state.step, "history": state.history,
+        "generator": state.generator.state_dict(), "critic": state.critic.state_dict(),
+        "ema": None if state.ema is None else state.ema.state_dict(),
+        "opt_g": state.opt_g.state_dict(), "opt_c": state.opt_c.state_dict(),
+        "noise": state.noise.get_state(), "torch_rng": torch.get_rng_state(),
+    }
+    write_torch(payload, path)
+
+
+def try_resume(state: TrainState, path: Path, key: dict[str, Any], epochs: int) -> str:
+    """Load `path` into `state` if it belongs to this run; return why it was (not) used."""
+    if not path.is_file():
+        return "no checkpoint, starting fresh"
+    ckpt = torch.load(path, map_location="cpu", weights_only=True)
+    if ckpt.get("format") != CHECKPOINT_FORMAT or ckpt.get("resume_key") != key:
+        return f"checkpoint {path} is from a different config or data, starting fresh"
+    if ckpt["epoch"] > epochs:
+        return f"checkpoint {path} has {ckpt['epoch']} epochs > train.epochs, starting fresh"
+    state.generator.load_state_dict(ckpt["generator"])
+    state.critic.load_state_dict(ckpt["critic"])
+    if state.ema is not None:
+        state.ema.load_state_dict(ckpt["ema"])
+    state.opt_g.load_state_dict(ckpt["opt_g"])
+    state.opt_c.load_state_dict(ckpt["opt_c"])
+    state.noise.set_state(ckpt["noise"])
+    torch.set_rng_state(ckpt["torch_rng"])
+    state.epoch, state.step, state.history = ckpt["epoch"], ckpt["step"], list(ckpt["history"])
+    return f"resumed from {path} after epoch {state.epoch}"
+
+
+def save_model(module: Generator | Critic, kind: str, path: Path, epochs: int) -> None:
+    """A self-contained model file: weights plus the config needed to rebuild the network."""
+    camera = module.frame.camera if isinstance(module, Generator) else None
+    payload = {"format": MODEL_FORMAT.format(kind=kind), "epochs_trained": epochs,
+               "config": network_config(module.cfg, module.depth_range, camera),
+               "state_dict": {k: v.cpu() for k, v in module.state_dict().items()}}
+    write_torch(payload, path)
+
+
+def exported_generator(state: TrainState, data: ShardDataset, cfg: TrainConfig,
+                       device: torch.device) -> Generator:
+    """The generator that sampling uses: the weight average (BN re-estimated) when kept."""
+    if state.ema is None:
+        return state.generator
+    export = copy.deepcopy(state.ema)
+    recalibrate_batch_norm(export, data, cfg.bn_batches, cfg.seed + 2, device)
+    return export
+
+
+class _Metrics:
+    """dvclive logging; the lead declares the plots in dvc.yaml, hence dvcyaml=False."""
+
+    KEYS = ("critic_loss", "wasserstein", "gradient_penalty", "generator_loss", "best_of_many",
+            "nearest_label", "data_wait_fraction", "samples_per_s")
+
+    def __init__(self, live_dir: Path | None, history: list[dict[str, float]]) -> None:
+        self.live = None
+        if live_dir is not None:
+            from dvclive import Live
+
+            # A fresh Live replays the checkpoint's history, so the files always match the
+            # weights, even when a run died between logging and checkpointing.
+            self.live = Live(str(live_dir), dvcyaml=False, save_dvc_exp=False)
+            for metrics in history:
+                self.log(metrics)
+
+    def log(self, metrics: dict[str, float]) -> None:
+        if self.live is None:
+            return
+        for key in self.KEYS:
+            if key in metrics:
+                self.live.log_metric(f"train/{key}", metrics[key])
+        self.live.next_step()
+
+    def end(self) -> None:
+        if self.live is not None:
+            self.live.end()
+
+
+def train(data: ShardDataset, model_cfg: ModelConfig, train_cfg: TrainConfig,
+          depth_range: DepthRange, out_dir: str | Path, *, camera: CameraConfig | None = None,
+          live_dir: str | Path | None = None, init_dir: str | Path | None = None,
+          on_epoch: Callable[[int, dict[str, float]], None] | None = None) -> TrainResult:
+    """Train (or resume) and write `generator.pt`, `critic.pt` and `checkpoint.pt` in out_dir.
+
+    `data` must read headings with the generator's frame (`ShardDataset(frame=...)`).
+    `init_dir`: start from the networks saved there (`train.<dataset>.init_from`).
+    """
+    if model_cfg.frame not in ("world", train_cfg.frame):
+        raise ConfigError(f"model.frame is {model_cfg.frame!r}: the frame is set per dataset, "
+                          f"as train.<dataset>.frame (here {train_cfg.frame!r})")
+    out_dir, device = Path(out_dir), resolve_device(train_cfg.device)
+    state = build_state(model_cfg, train_cfg, depth_range, device, camera)
+    if state.generator.frame.kind != "world" and data.frame != state.generator.frame:
+        raise ValueError(f"train.frame is {train_cfg.frame!r} but the training data reads "
+                         f"headings with {data.frame}: pass ShardDataset(frame=...) the same")
+    init_dir = None if init_dir is None else Path(init_dir)
+    if init_dir is not None:
+        load_init(state, init_dir, depth_range, camera)
+    key = resume_key(model_cfg, train_cfg, depth_range, data, camera,
+                     init_fingerprint(init_dir))
+    ckpt_path = out_dir / "checkpoint.pt"
+    note = try_resume(state, ckpt_path, key, train_cfg.epochs)
+    resumed_from = state.epoch if note.startswith("resumed") else None
+    metrics_log = _Metrics(Path(live_dir) if live_dir else None, state.history)
+    first, start, wait = state.epoch, time.perf_counter(), 0.0
+    while state.epoch < train_cfg.epochs:
+        metrics = run_epoch(state, data, train_cfg, device)
+        wait += metrics["data_wait_fraction"] * metrics["epoch_seconds"]
+        metrics_log.log(metrics)
+        if state.epoch % train_cfg.checkpoint_every == 0 or state.epoch == train_cfg.epochs:
+            save_checkpoint(state, ckpt_path, key)
+        if on_epoch is not None:
+            on_epoch(state.epoch, metrics)
+    metrics_log.end()
+    save_model(exported_generator(state, data, train_cfg, device), "generator",
+               out_dir / "generator.pt", state.epoch)
+    save_model(state.critic, "critic", out_dir / "critic.pt", state.epoch)
+    seconds = time.perf_counter() - start
+    run = state.epoch - first
+    return TrainResult(state.history, run, resumed_from, note, seconds,
+                       run * len(data) * data.batch_size / seconds if run else 0.0,
+                       wait / seconds if run else 0.0)

@@ -1,0 +1,185 @@
+"""Table 1: lift success of the planner, the planner on a fitted superquadric, and the GAN.
+
+Every test object is placed at a seeded random yaw. It then gets three grasps, all simulated
+on the true object: the planner's top grasp on the ground-truth shape ("baseline"); the
+planner's top grasp on the superquadric fitted to the object's depth image
+("baseline_fitting"); one GAN grasp from z ~ U[-1,1]^n ("gan").
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from graspwgan.baselines.fitted_planner import fitted_plans
+from graspwgan.baselines.planner import candidate_grasps
+from graspwgan.core.grasp import GRASP_DIM, GRASP_TYPES, grasp_type_index, rotate_grasps_about_z
+from graspwgan.core.params import CameraConfig, FitConfig, Params
+from graspwgan.core.progress import track
+from graspwgan.core.rotations import quat_to_mat
+from graspwgan.gan.sampling import sample_grasps, types_to_one_hot
+from graspwgan.reports.tables import markdown_grid, rate_cells, reason_counts
+from graspwgan.scene.depth import DepthRenderer
+from graspwgan.scene.spec import PrimitiveObject
+from graspwgan.sim.engine import simulate_table
+
+METHODS = ("baseline", "baseline_fitting", "gan")
+METHOD_NAMES = {"baseline": "Baseline", "baseline_fitting": "Baseline with fitting",
+                "gan": "GAN"}
+SHAPE_NAMES = {"box": "Box", "cylinder": "Cylinder", "sphere": "Sphere"}
+PAPER_TOTALS = {"baseline": 0.935, "baseline_fitting": 0.787, "gan": 0.905}
+
+
+
+
+def object_yaws(n: int, seed: int) -> np.ndarray:
+    """Seeded yaw of each test object, uniform over [-π, π)."""
+    return np.random.default_rng(seed).uniform(-np.pi, np.pi, size=n)
+
+
+def render_test_images(objects: list[PrimitiveObject], yaws: np.ndarray, cam: CameraConfig
+                       ) -> np.ndarray:
+    """Depth image (N, H, W) of each test object at its yaw."""
+    renderer = DepthRenderer(cam)
+    return np.stack([renderer.render_rotations(o, np.array([y]))[0]
+                     for o, y in zip(objects, yaws, strict=True)])
+
+
+def planner_top_grasp(obj: PrimitiveObject, planner_cfg) -> np.ndarray:
+    """The planner's best grasp of `obj` at rest with yaw 0; NaN when it has none (e.g. a
+    fitted shape wider than the hand opens), which the simulator records as `invalid_grasp`."""
+    candidates = candidate_grasps(obj, planner_cfg)
+    return candidates[0].grasp if candidates else np.full(GRASP_DIM, np.nan)
+
+
+def fitted_grasp(depth: np.ndarray, obj: PrimitiveObject, cam: CameraConfig, fit_cfg: FitConfig,
+                 planner_cfg) -> tuple[np.ndarray, str]:
+    """Planner grasp on the superquadric fitted to `depth`, in the world; and the fitted shape.
+
+    No fit or no plan yields a NaN grasp, which the simulator records as `invalid_grasp`.
+    """
+    grasps, shape = fitted_plans(depth, obj.object_id, obj.mass, obj.friction, cam, fit_cfg,
+                                 planner_cfg, 1)
+    return (grasps[0] if len(grasps) else np.full(GRASP_DIM, np.nan)), shape
+
+
+def method_grasps(objects: list[PrimitiveObject], yaws: np.ndarray, images: np.ndarray,
+                  gan_grasps: np.ndarray, cam: CameraConfig, fit_cfg: FitConfig, planner_cfg,
+                  progress: bool = True) -> pd.DataFrame:
+    """One row per (object, method): the grasp to simulate and what produced it."""
+    rows = []
+    items = zip(objects, yaws, images, gan_grasps, strict=True)
+    for obj, yaw, depth, gan in track(items, "plan + fit", total=len(objects), enabled=progress):
+        base = rotate_grasps_about_z(planner_top_grasp(obj, planner_cfg), float(yaw))[0]
+        fit, fitted_shape = fitted_grasp(depth, obj, cam, fit_cfg, planner_cfg)
+        for method, grasp, shape_est in (("baseline", base, obj.shape),
+                                         ("baseline_fitting", fit, fitted_shape),
+                                         ("gan", gan, "")):
+            rows.append({"object_id": obj.object_id, "shape": obj.shape, "yaw": float(yaw),
+                         "method": method, "grasp": grasp, "estimated_shape": shape_est})
+    return pd.DataFrame(rows)
+
+
+def approach_directions(grasps: np.ndarray) -> np.ndarray:
+    """World direction of the palm's approach axis (palm-frame −Y) for each grasp."""
+    return -quat_to_mat(grasps[..., 3:7])[..., :, 1]
+
+
+def diversity(samples: np.ndarray) -> dict[str, float | dict[str, float]]:
+    """Spread of many GAN grasps per object (samples: (objects, n, 11), one-hot types).
+
+    position_spread_m: mean over objects of the RMS distance of positions to their mean;
+    approach_spread_deg: mean angle between each approach direction and the object's mean one;
+    type_share: share of each grasp type over all samples; types_per_object: mean number of
+    distinct types an object receives.
+    """
+    pos = samples[..., :3]
+    rms = np.sqrt(((pos - pos.mean(axis=1, keepdims=True)) ** 2).sum(-1).mean(-1))
+    app = approach_directions(samples)
+    mean_dir = app.mean(axis=1, keepdims=True)
+    mean_dir /= np.linalg.norm(mean_dir, axis=-1, keepdims=True) + 1e-12
+    angles = np.degrees(np.arccos(np.clip((app * mean_dir).sum(-1), -1, 1)))
+    types = grasp_type_index(samples)
+    share = {t: float(np.mean(types == i)) for i, t in enumerate(GRASP_TYPES)}
+    distinct = np.mean([len(np.unique(row)) for row in types])
+    return {"position_spread_m": float(rms.mean()), "approach_spread_deg": float(angles.mean()),
+            "type_share": share, "types_per_object": float(distinct)}
+
+
+def table1_cells(records: pd.DataFrame) -> pd.DataFrame:
+    """Success per shape (and total) per method, with counts and 95% intervals."""
+    return rate_cells(records, "shape", "method", row_order=list(SHAPE_NAMES),
+                      column_order=list(METHODS))
+
+
+def type_cells(records: pd.DataFrame) -> pd.DataFrame:
+    """Success per grasp type (and total) per method: what the paper did not report."""
+    present = [t for t in GRASP_TYPES if t in set(records["grasp_type"])]
+    return rate_cells(records, "grasp_type", "method", row_order=present,
+                      column_order=list(METHODS))
+
+
+def table1_markdown(records: pd.DataFrame, div: dict) -> str:
+    """The whole primitives report: Table 1, the paper beside it, types, failures, diversity."""
+    cells = table1_cells(records)
+    names = {**METHOD_NAMES, **SHAPE_NAMES}
+    total = cells[cells["shape"] == "Total"].set_index("method")
+    paper = " | ".join(f"{100 * PAPER_TOTALS[m]:.1f}%" for m in METHODS)
+    ours = " | ".join(f"{100 * total.loc[m, 'rate']:.1f}%" for m in METHODS)
+    fitted = records[records["method"] == "baseline_fitting"]
+    fit_acc = float((fitted["estimated_shape"] == fitted["shape"]).mean())
+    share = ", ".join(f"{t} {100 * v:.0f}%" for t, v in div["type_share"].items())
+    return "\n".join([
+        "# Table 1 — lift success on primitives", "",
+        f"{records['object_id'].nunique()} test objects, each at a seeded random yaw; one grasp "
+        "per method per object, simulated in MuJoCo. Cells: success rate (successes/trials; "
+        "95% Wilson interval).", "",
+        markdown_grid(cells, "shape", "method", names), "",
+        "## Beside the paper (total)", "",
+        "| | " + " | ".join(METHOD_NAMES[m] for m in METHODS) + " |", "|---|---|---|---|",
+        f"| Patzelt et al. 2019 | {paper} |", f"| this run | {ours} |", "",
+        "## Success by grasp type", "",
+        markdown_grid(type_cells(records), "grasp_type", "method", METHOD_NAMES), "",
+        "## Outcomes by method", "",
+        reason_counts(records, "method").rename(columns=METHOD_NAMES).to_markdown(), "",
+        f"Superquadric shape classification accuracy: {100 * fit_acc:.1f}%.", "",
+        "## Diversity of GAN grasps", "",
+        f"Over {div['samples_per_object']} samples of z per test object: position spread "
+        f"{100 * div['position_spread_m']:.1f} cm (RMS about the mean), approach spread "
+        f"{div['approach_spread_deg']:.1f}° (mean angle to the mean direction), "
+        f"{div['types_per_object']:.2f} distinct grasp types per object; type share: {share}.",
+        "",
+    ])
+
+
+def table1_metrics(records: pd.DataFrame, div: dict) -> dict:
+    """Flat metrics for `dvc metrics diff`: success per method × shape, plus diversity."""
+    cells = table1_cells(records)
+    out: dict = {}
+    for row in cells.itertuples(index=False):
+        out.setdefault(row.method, {})[row.shape.lower()] = round(float(row.rate), 4)
+        if row.shape == "Total":
+            out[row.method]["trials"] = int(row.trials)
+    out["gan_diversity"] = {k: v for k, v in div.items() if not isinstance(v, dict)}
+    return out
+
+
+def gan_grasps(generator, images: np.ndarray, n: int, seed: int) -> np.ndarray:
+    """(N, n, 11) one-hot GAN grasps per image from z ~ U[-1,1]^latent_dim, seeded."""
+    return types_to_one_hot(sample_grasps(generator, images, n_per_image=n, seed=seed))
+
+
+def evaluate_primitives(objects: list[PrimitiveObject], generator, params: Params,
+                        progress: bool = True) -> tuple[pd.DataFrame, dict]:
+    """Per-trial records of all three methods on `objects`, and GAN diversity statistics
+    (params sections: evaluate_primitives, camera, fitting, planner, simulation, hand)."""
+    cfg = params.evaluate_primitives
+    yaws = object_yaws(len(objects), cfg.seed)
+    images = render_test_images(objects, yaws, params.camera)
+    gan = gan_grasps(generator, images, 1, cfg.seed)[:, 0]
+    trials = method_grasps(objects, yaws, images, gan, params.camera, params.fitting,
+                           params.planner, progress)
+    records = simulate_table(trials, objects, params.simulation, params.hand, progress)
+    div = diversity(gan_grasps(generator, images, cfg.diversity_samples, cfg.seed + 1))
+    div["samples_per_object"] = cfg.diversity_samples
+    return records, div

@@ -1,0 +1,68 @@
+"""Success-rate tables with confidence intervals, as Markdown, CSV and metrics JSON.
+
+Rates are reported with the trial count and a 95% Wilson score interval: with a few dozen
+trials per cell the normal approximation is poor near 0% and 100%, Wilson's is not.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+Z95 = 1.959963984540054
+
+
+def wilson_interval(successes: int, trials: int, z: float = Z95) -> tuple[float, float]:
+    """95% Wilson score interval of a binomial proportion (0, 1 when there are no trials)."""
+    if trials == 0:
+        return 0.0, 1.0
+    p = successes / trials
+    denom = 1 + z**2 / trials
+    centre = (p + z**2 / (2 * trials)) / denom
+    half = z * np.sqrt(p * (1 - p) / trials + z**2 / (4 * trials**2)) / denom
+    return float(max(0.0, centre - half)), float(min(1.0, centre + half))
+
+
+def rate_cells(records: pd.DataFrame, row: str, column: str, total_label: str = "Total",
+               row_order: list[str] | None = None, column_order: list[str] | None = None
+               ) -> pd.DataFrame:
+    """Long table of (row, column, successes, trials, rate, ci_low, ci_high) incl. a total row."""
+    rows = row_order or sorted(records[row].unique())
+    cols = column_order or sorted(records[column].unique())
+    out = []
+    for col in cols:
+        sub = records[records[column] == col]
+        for r in [*rows, total_label]:
+            cell = sub if r == total_label else sub[sub[row] == r]
+            k, n = int(cell["success"].sum()), len(cell)
+            lo, hi = wilson_interval(k, n)
+            out.append({row: r, column: col, "successes": k, "trials": n,
+                        "rate": k / n if n else float("nan"), "ci_low": lo, "ci_high": hi})
+    return pd.DataFrame(out)
+
+
+def _fmt(cell: pd.Series) -> str:
+    if cell.trials == 0:
+        return "–"
+    return (f"{100 * cell.rate:.1f}% ({cell.successes}/{cell.trials}; "
+            f"{100 * cell.ci_low:.1f}–{100 * cell.ci_high:.1f})")
+
+
+def markdown_grid(cells: pd.DataFrame, row: str, column: str, rename: dict[str, str] | None = None
+                  ) -> str:
+    """A Markdown table: rows × columns of 'rate% (k/n; CI)'."""
+    rename = rename or {}
+    rows = list(dict.fromkeys(cells[row]))
+    cols = list(dict.fromkeys(cells[column]))
+    head = "| " + " | ".join([row, *(rename.get(c, c) for c in cols)]) + " |"
+    lines = [head, "|" + "---|" * (len(cols) + 1)]
+    for r in rows:
+        vals = [_fmt(cells[(cells[row] == r) & (cells[column] == c)].iloc[0]) for c in cols]
+        lines.append("| " + " | ".join([rename.get(r, r), *vals]) + " |")
+    return "\n".join(lines)
+
+
+def reason_counts(records: pd.DataFrame, column: str) -> pd.DataFrame:
+    """Failure reasons (and successes) counted per value of `column`."""
+    outcome = records["reason"].where(~records["success"], "success")
+    return pd.crosstab(outcome, records[column])

@@ -1,0 +1,245 @@
+"""YCB evaluation (paper Sec. 4.2): best of 5, GAN vs the discriminative sample-and-rank baseline.
+
+Each test object is placed at `yaws_per_object` seeded yaws (a *scene* each; with a handful of
+test objects one yaw per object would give a handful of trials). In every scene:
+
+- GAN: 5 grasps from z ~ U[-1,1]^n on the scene's depth image (seeded per scene);
+- discriminative: fresh GPD-style candidates for the turned object (seeded per scene, a
+  different stream from sample_ycb's), ranked by the ranker on the same image; its top 5;
+- fitted planner (not in the paper; Table 1's "Baseline with fitting"): the planner's top 5
+  on the superquadric fitted to the same image.
+
+Every grasp is simulated. A scene succeeds *best of 5* if any of its grasps lifts the object,
+and *top-1* if the first one does (the GAN's first sample, the ranker's best). A method that
+produced no grasp for a scene fails it. The time to produce 5 grasps for one object is measured
+for both (`time_methods`), each including the depth rendering it needs.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pandas as pd
+
+from graspwgan.baselines.fitted_planner import fitted_plans
+from graspwgan.baselines.gpd import point_cloud
+from graspwgan.baselines.ranker import RankerNet, one_thread, predict
+from graspwgan.core.params import (
+    CameraConfig,
+    EvaluateYcbConfig,
+    FitConfig,
+    GpdConfig,
+    Params,
+    PlannerConfig,
+)
+from graspwgan.core.progress import track
+from graspwgan.gan.sampling import sample_grasps, types_to_one_hot
+from graspwgan.reports.tables import markdown_grid, rate_cells, reason_counts
+from graspwgan.scene.depth import DepthRenderer
+from graspwgan.scene.spec import MeshObject
+from graspwgan.sim.engine import simulate_table
+from graspwgan.ycb.candidates import candidates_at_yaw, object_rng
+
+METHODS = ("gan", "discriminative", "fitted_planner")
+METHOD_NAMES = {"gan": "GAN", "discriminative": "Discriminative (GPD + ranker)",
+                "fitted_planner": "Planner with fitting (superquadric)"}
+PAPER = {"gan": 0.671, "discriminative": 0.6875}  # best of 5, Patzelt et al. 2019
+GPD_STREAM = 1  # object_rng stream of evaluation candidates (sample_ycb uses 0)
+
+
+
+
+def scene_yaws(object_ids: list[str], cfg: EvaluateYcbConfig) -> list[tuple[str, int, float]]:
+    """(object, scene index, yaw) for every scene; yaws seeded per object."""
+    return [(oid, k, float(y)) for oid in object_ids
+            for k, y in enumerate(object_rng(cfg.seed, oid).uniform(-np.pi, np.pi,
+                                                                    cfg.yaws_per_object))]
+
+
+def gan_top(generator, image: np.ndarray, n: int, seed: int) -> np.ndarray:
+    """(n, 11) one-hot GAN grasps for one depth image."""
+    with one_thread():
+        grasps = sample_grasps(generator, image[None], n_per_image=n, seed=seed)
+    return types_to_one_hot(grasps)[0]
+
+
+def ranked_top(ranker: RankerNet, obj: MeshObject, yaw: float, image: np.ndarray, n: int,
+               cam: CameraConfig, gpd_cfg: GpdConfig, rng: np.random.Generator
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """Sample-and-rank: the ranker's best `n` GPD candidates (grasps, P(success)), best first."""
+    grasps, _, _ = candidates_at_yaw(obj, yaw, cam, gpd_cfg, rng)
+    prob = predict(ranker, image, grasps)
+    order = np.argsort(-prob, kind="stable")[:n]
+    return grasps[order], prob[order]
+
+
+def scene_grasps(objects: list[MeshObject], generator, ranker: RankerNet,
+                 cfg: EvaluateYcbConfig, cam: CameraConfig, gpd_cfg: GpdConfig,
+                 fit_cfg: FitConfig, planner_cfg: PlannerConfig, progress: bool = True
+                 ) -> pd.DataFrame:
+    """One row per proposed grasp: method, object, scene, yaw, rank (0 = first), grasp."""
+    by_id = {o.object_id: o for o in objects}
+    renderer = DepthRenderer(cam)
+    rows = []
+    scenes = scene_yaws(list(by_id), cfg)
+    for oid, k, yaw in track(scenes, "evaluate_ycb grasps", total=len(scenes),
+                             enabled=progress):
+        image = renderer.render_rotations(by_id[oid], np.array([yaw]))[0]
+        seed = int(object_rng(cfg.seed, oid, k + 2).integers(2**31))
+        gan = gan_top(generator, image, cfg.grasps, seed)
+        disc, _ = ranked_top(ranker, by_id[oid], yaw, image, cfg.grasps, cam, gpd_cfg,
+                             object_rng(cfg.seed, oid, GPD_STREAM + 100 * k))
+        obj = by_id[oid]
+        fitted, _ = fitted_plans(image, oid, obj.mass, obj.friction, cam, fit_cfg, planner_cfg,
+                                 cfg.grasps)
+        for method, grasps in (("gan", gan), ("discriminative", disc),
+                               ("fitted_planner", fitted)):
+            rows += [{"method": method, "object_id": oid, "scene": k, "yaw": yaw, "rank": r,
+                      "grasp": g} for r, g in enumerate(grasps)]
+    return pd.DataFrame(rows, columns=["method", "object_id", "scene", "yaw", "rank", "grasp"])
+
+
+def scene_outcomes(trials: pd.DataFrame, object_ids: list[str], cfg: EvaluateYcbConfig
+                   ) -> pd.DataFrame:
+    """Per (method, scene): best-of-k and top-1 success from simulated grasp records.
+
+    Scenes a method proposed nothing for are failures (grasps = 0)."""
+    rows = []
+    scenes = scene_yaws(object_ids, cfg)
+    for method in METHODS:
+        mine = trials[trials["method"] == method]
+        for oid, k, yaw in scenes:
+            s = mine[(mine["object_id"] == oid) & (mine["scene"] == k)].sort_values("rank")
+            ok = s["success"].to_numpy(bool)
+            rows.append({"method": method, "object_id": oid, "scene": k, "yaw": yaw,
+                         "grasps": len(s), "lifted": int(ok.sum()),
+                         "best_of_k": bool(ok.any()), "top1": bool(ok[0]) if len(ok) else False})
+    return pd.DataFrame(rows)
+
+
+def evaluate_ycb(objects: list[MeshObject], generator, ranker: RankerNet, params: Params,
+                 progress: bool = True) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Simulated per-grasp records and per-scene outcomes of every method (params sections:
+    evaluate_ycb, camera, gpd, fitting, planner, simulation, hand)."""
+    cfg = params.evaluate_ycb
+    proposed = scene_grasps(objects, generator, ranker, cfg, params.camera, params.gpd,
+                            params.fitting, params.planner, progress)
+    trials = simulate_table(proposed, objects, params.simulation, params.hand, progress)
+    return trials, scene_outcomes(trials, [o.object_id for o in objects], cfg)
+
+
+# -- timing --------------------------------------------------------------------------------
+
+def time_methods(obj: MeshObject, generator, ranker: RankerNet, cfg: EvaluateYcbConfig,
+                 cam: CameraConfig, gpd_cfg: GpdConfig) -> dict[str, float]:
+    """Median seconds to produce `cfg.grasps` grasps for `obj`, from the object to the grasps:
+    GAN = depth image + generator; sample-and-rank = GPD candidates (from their own depth
+    views) + depth image + ranker. Also each without its ray casting (`*_given_images_s`: as
+    with a real sensor, whose images come for free). One untimed warm-up run each fills
+    one-off caches. Torch runs on one thread here: a 5-grasp forward pass is too small to
+    split, and on a busy 2-core machine two OpenMP threads contend and ran ~100x slower."""
+    renderer = DepthRenderer(cam)
+    image = renderer.render_rotations(obj, np.zeros(1))[0]
+    steps = {
+        "render": lambda: renderer.render_rotations(obj, np.zeros(1)),
+        "cloud": lambda: point_cloud(obj, cam, gpd_cfg),
+        "gan": lambda: gan_top(generator, image, cfg.grasps, 0),
+        "rank": lambda: ranked_top(ranker, obj, 0.0, image, cfg.grasps, cam, gpd_cfg,
+                                   np.random.default_rng(0)),
+    }
+    with one_thread():
+        t = {name: _median_time(fn, cfg.timing_repeats) for name, fn in steps.items()}
+    out = {"gan_s": t["render"] + t["gan"], "sample_and_rank_s": t["render"] + t["rank"],
+           "gan_given_images_s": t["gan"],
+           "sample_and_rank_given_images_s": max(t["rank"] - t["cloud"], 0.0)}
+    out["speedup"] = out["sample_and_rank_s"] / out["gan_s"]
+    out["speedup_given_images"] = (out["sample_and_rank_given_images_s"]
+                                   / out["gan_given_images_s"])
+    return out
+
+
+def median_timing(per_object: list[dict[str, float]]) -> dict[str, float]:
+    """Per-object timings (`time_methods`) combined: the median over objects of each time,
+    speedups recomputed from those medians."""
+    keys = ["gan_s", "sample_and_rank_s", "gan_given_images_s", "sample_and_rank_given_images_s"]
+    out = {k: float(np.median([t[k] for t in per_object])) for k in keys}
+    out["speedup"] = out["sample_and_rank_s"] / out["gan_s"]
+    out["speedup_given_images"] = out["sample_and_rank_given_images_s"] / out["gan_given_images_s"]
+    out["objects"] = len(per_object)
+    return out
+
+
+def _median_time(fn, repeats: int) -> float:
+    fn()
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return float(np.median(times))
+
+
+# -- report --------------------------------------------------------------------------------
+
+def ycb_cells(scenes: pd.DataFrame) -> pd.DataFrame:
+    """Long table: method × metric (best_of_k, top1) with counts and 95% Wilson intervals."""
+    long = pd.concat([scenes.assign(metric=m, success=scenes[m]) for m in ("best_of_k", "top1")])
+    cells = rate_cells(long, "metric", "method", row_order=["best_of_k", "top1"],
+                       column_order=list(METHODS))
+    cells = cells[cells["metric"] != "Total"].reset_index(drop=True)
+    cells["paper"] = [PAPER.get(m, float("nan")) if k == "best_of_k" else float("nan")
+                      for k, m in zip(cells["metric"], cells["method"], strict=True)]
+    return cells
+
+
+def ycb_metrics(scenes: pd.DataFrame, timing: dict[str, float]) -> dict:
+    """Flat metrics for `dvc metrics diff`."""
+    out: dict = {"timing": {k: round(v, 6) for k, v in timing.items()}}
+    for row in ycb_cells(scenes).itertuples(index=False):
+        out.setdefault(row.method, {"scenes": int(row.trials)})[row.metric] = round(row.rate, 4)
+    return out
+
+
+def ycb_markdown(trials: pd.DataFrame, scenes: pd.DataFrame, timing: dict[str, float],
+                 cfg: EvaluateYcbConfig) -> str:
+    """reports/ycb.md: best of k and top-1 beside the paper, per object, outcomes, timing."""
+    cells = ycb_cells(scenes)
+    names = {**METHOD_NAMES, "best_of_k": f"best of {cfg.grasps}", "top1": "top-1"}
+    per_object = scenes.pivot_table(index="object_id", columns="method",
+                                    values=["best_of_k", "top1"], aggfunc="sum")
+    per_object.columns = [f"{m} {k}" for k, m in per_object.columns]
+    n_obj = scenes["object_id"].nunique()
+    return "\n".join([
+        f"# YCB — best of {cfg.grasps}", "",
+        f"{n_obj} test objects × {cfg.yaws_per_object} seeded yaws = "
+        f"{len(scenes) // len(METHODS)} scenes per method; every proposed grasp simulated in "
+        "MuJoCo. Cells: success rate (scenes/scenes; 95% Wilson interval).", "",
+        markdown_grid(cells, "metric", "method", names), "",
+        "## Beside the paper (best of 5)", "",
+        "| | " + " | ".join(METHOD_NAMES[m] for m in METHODS) + " |",
+        "|---" * (len(METHODS) + 1) + "|",
+        "| Patzelt et al. 2019 | " + " | ".join(
+            f"{100 * PAPER[m]:.2f}%" if m in PAPER else "–" for m in METHODS) + " |",
+        "| this run | " + " | ".join(
+            f"{100 * cells[(cells.metric == 'best_of_k') & (cells.method == m)].rate.iloc[0]:.1f}%"
+            for m in METHODS) + " |", "",
+        f"## Per object (successful scenes of {cfg.yaws_per_object})", "",
+        per_object.to_markdown(), "",
+        "## Outcomes of all simulated grasps", "",
+        reason_counts(trials, "method").rename(columns=METHOD_NAMES).to_markdown(), "",
+        f"## Time to produce {cfg.grasps} grasps for one object", "",
+        f"Median over the {timing['objects']} test objects of each object's median of "
+        f"{cfg.timing_repeats} runs; this machine's CPU, torch on one thread.", "",
+        "| | GAN | sample-and-rank | GAN faster by |", "|---|---|---|---|",
+        "| from the object (depth images ray cast) | "
+        f"{1000 * timing['gan_s']:.1f} ms | {1000 * timing['sample_and_rank_s']:.1f} ms | "
+        f"{timing['speedup']:.0f}× |",
+        f"| given the depth images | {1000 * timing['gan_given_images_s']:.2f} ms | "
+        f"{1000 * timing['sample_and_rank_given_images_s']:.1f} ms | "
+        f"{timing['speedup_given_images']:.0f}× |", "",
+        "GAN: one 32×32 depth image + the generator. Sample-and-rank: GPD candidates (point "
+        "cloud from 4 depth views, normals, hand search, Shadow transform, table check) + the "
+        "ranker on the 32×32 image; 'given the depth images' leaves out the ray casting a real "
+        "sensor would do. Goal: GAN ≥ 20× faster.", "",
+    ])

@@ -1,0 +1,142 @@
+"""Parallel evaluation engine: many independent grasp trials across worker processes.
+
+Trials are cut into chunks of `simulation.chunk_size` and sent to a spawn-context process pool
+(spawn, not fork: MuJoCo and torch hold threads and GL state a fork would copy half-way). Each
+trial is a pure function of (object, grasp, yaw, configs), so the records are identical for 1
+and N workers; they are keyed and sorted by trial index. If a worker dies (segfault, OOM kill),
+the pool breaks: the finished chunks are kept, a fresh pool reruns only the unfinished ones, up
+to `simulation.max_retries` times per chunk, so no trial is lost or counted twice. A chunk that
+still cannot finish is recorded as `unstable` with the reason, never silently dropped.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+from collections.abc import Sequence
+from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+
+import numpy as np
+import pandas as pd
+
+from graspwgan.core.params import HandConfig, SimulationConfig
+from graspwgan.core.progress import make_progress
+from graspwgan.scene.spec import SceneObject
+from graspwgan.sim.trial import TrialOutcome, grasp_type_name, run_trial
+
+COLUMNS = ["trial", "object_id", "shape", "grasp_type", "success", "reason", "detail",
+           "lift_height", "slip", "sim_time"]
+Task = tuple[int, SceneObject, np.ndarray, float]
+
+# Tests set this to a file path: the first worker to see the path missing creates it and dies,
+# which exercises the retry path exactly once.
+CRASH_ONCE_ENV = "GRASPWGAN_TEST_CRASH_ONCE"
+
+
+def _record(index: int, obj: SceneObject, grasp: np.ndarray, out: TrialOutcome) -> dict:
+    try:
+        gtype = grasp_type_name(grasp)
+    except (ValueError, IndexError):
+        gtype = "invalid"
+    return {"trial": index, "object_id": obj.object_id, "shape": obj.shape, "grasp_type": gtype,
+            **out.as_dict()}
+
+
+def _run_chunk(tasks: list[Task], hand_cfg: HandConfig, cfg: SimulationConfig) -> list[dict]:
+    marker = os.environ.get(CRASH_ONCE_ENV)
+    if marker and mp.parent_process() is not None and not os.path.exists(marker):
+        open(marker, "w").close()
+        os._exit(17)
+    return [_record(i, obj, g, run_trial(obj, g, hand_cfg, cfg, yaw)) for i, obj, g, yaw in tasks]
+
+
+def _chunks(tasks: list[Task], size: int) -> list[list[Task]]:
+    return [tasks[i:i + size] for i in range(0, len(tasks), size)]
+
+
+def _died(chunk: list[Task], why: str) -> list[dict]:
+    return [_record(i, obj, g, TrialOutcome(False, "unstable", why, 0.0, 0.0, 0.0))
+            for i, obj, g, _ in chunk]
+
+
+def _run_pool(chunks: list[list[Task]], hand_cfg: HandConfig, cfg: SimulationConfig,
+              workers: int, advance) -> list[dict]:
+    records: list[dict] = []
+    pending = dict(enumerate(chunks))
+    attempts = dict.fromkeys(pending, 0)
+    while pending:
+        with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
+            futures: dict[Future, int] = {
+                pool.submit(_run_chunk, c, hand_cfg, cfg): k for k, c in pending.items()}
+            for fut, k in futures.items():
+                try:
+                    records += fut.result()
+                except BrokenProcessPool:
+                    attempts[k] += 1
+                    continue
+                del pending[k]
+                advance(len(chunks[k]))
+        for k in [k for k in pending if attempts[k] > cfg.max_retries]:
+            records += _died(pending.pop(k), f"worker died {attempts[k]} times")
+            advance(len(chunks[k]))
+    return records
+
+
+def evaluate_trials(objects: Sequence[SceneObject], grasps: np.ndarray,
+                    yaws: np.ndarray | None, cfg: SimulationConfig, hand_cfg: HandConfig,
+                    workers: int | None = None, progress: bool = False) -> pd.DataFrame:
+    """Run trial i = (objects[i], grasps[i], yaws[i]) for all i; one row per trial, by index.
+
+    `workers` defaults to `cfg.workers`; 1 runs in this process (same records, no spawn cost).
+    """
+    grasps = np.asarray(grasps, dtype=np.float64).reshape(len(objects), -1)
+    yaws = np.zeros(len(objects)) if yaws is None else np.asarray(yaws, dtype=np.float64)
+    if len(yaws) != len(objects):
+        raise ValueError(f"{len(objects)} objects but {len(yaws)} yaws")
+    tasks: list[Task] = [(i, o, grasps[i], float(yaws[i])) for i, o in enumerate(objects)]
+    workers = cfg.workers if workers is None else workers
+    chunks = _chunks(tasks, cfg.chunk_size)
+    with _progress(progress, len(tasks)) as advance:
+        if workers <= 1:
+            records = []
+            for c in chunks:
+                records += _run_chunk(c, hand_cfg, cfg)
+                advance(len(c))
+        else:
+            records = _run_pool(chunks, hand_cfg, cfg, workers, advance)
+    df = pd.DataFrame(records, columns=COLUMNS).sort_values("trial", kind="stable")
+    if not df["trial"].is_unique or len(df) != len(tasks):
+        raise RuntimeError("evaluation lost or duplicated trials")  # guard; should not happen
+    return df.reset_index(drop=True)
+
+
+class _progress:
+    """A rich progress bar (or nothing) exposing `advance(n)`."""
+
+    def __init__(self, enabled: bool, total: int):
+        self.enabled, self.total = enabled, total
+
+    def __enter__(self):
+        if not self.enabled:
+            return lambda n: None
+
+        self.bar = make_progress()
+        self.bar.start()
+        task = self.bar.add_task("grasp trials", total=self.total)
+        return lambda n: self.bar.advance(task, n)
+
+    def __exit__(self, *exc) -> None:
+        if self.enabled:
+            self.bar.stop()
+
+
+def simulate_table(table: pd.DataFrame, objects: Sequence[SceneObject], cfg: SimulationConfig,
+                   hand_cfg: HandConfig, progress: bool = False) -> pd.DataFrame:
+    """`table` (columns object_id, grasp, yaw) joined with the simulated record of each row."""
+    by_id = {o.object_id: o for o in objects}
+    sim = evaluate_trials([by_id[i] for i in table["object_id"]],
+                          np.stack(table["grasp"].to_numpy()), table["yaw"].to_numpy(),
+                          cfg, hand_cfg, progress=progress)
+    return pd.concat([table.reset_index(drop=True), sim.drop(columns=["object_id", "shape"])],
+                     axis=1)

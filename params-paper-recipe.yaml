@@ -1,0 +1,29 @@
+# The paper's recipe (Patzelt et al. 2019), as overrides on top of params.yaml: the networks see
+# grasps in the world frame, the generator loss is the WGAN-GP loss alone, the YCB GAN is trained
+# fresh on the GPD-style labels alone, and rotation augmentation uses the same evenly spaced yaws
+# for every object. Combine with params-paper.yaml for the paper's sizes too.
+# Run it as an experiment: `dvc exp run -n paper-recipe $(graspwgan exp-args params-paper-recipe.yaml)`.
+label_ycb:
+  planned_top_k: 0
+augment:
+  primitives:
+    phase: zero
+  ycb:
+    phase: zero
+train:
+  primitives:
+    frame: world
+    symmetry: none
+    best_of_many_weight: 0.0
+    nearest_label_weight: 0.0
+    lr_decay: none
+    ema_decay: 0.0
+    init_from: ""
+  ycb:
+    frame: world
+    symmetry: none
+    best_of_many_weight: 0.0
+    nearest_label_weight: 0.0
+    lr_decay: none
+    ema_decay: 0.0
+    init_from: ""

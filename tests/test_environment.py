@@ -1,0 +1,38 @@
+"""The installed packages are those of requirements.lock: the committed dvc.lock and reports
+were produced with exactly these versions, and a different MuJoCo or numpy changes them
+(docs/reproducibility.md)."""
+
+from __future__ import annotations
+
+import re
+from importlib import metadata
+
+from tests.conftest import REPO
+
+
+def _normal(name: str) -> str:
+    return re.sub(r"[-_.]+", "-", name).lower()
+
+
+def locked_versions() -> dict[str, str]:
+    out = {}
+    for line in (REPO / "requirements.lock").read_text().splitlines():
+        line = line.split("#")[0].strip()
+        if line:
+            name, _, version = line.partition("==")
+            assert version, f"requirements.lock: {line!r} is not an exact pin (name==version)"
+            out[_normal(name)] = version
+    return out
+
+
+def test_installed_versions_match_the_lock() -> None:
+    installed = {_normal(d.metadata["Name"]): d.version for d in metadata.distributions()}
+    wrong = {n: (v, installed.get(n)) for n, v in locked_versions().items()
+             if installed.get(n) != v}
+    assert not wrong, ("installed versions differ from requirements.lock (locked, installed): "
+                       f"{wrong}; reinstall with `make clean install`")
+
+
+def test_the_lock_pins_the_physics_and_numerics() -> None:
+    assert {"mujoco", "numpy", "scipy", "trimesh", "coacd", "pandas", "pyarrow",
+            "gymnasium-robotics", "dvc"} <= set(locked_versions())
