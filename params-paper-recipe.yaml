@@ -27,3 +27,6 @@ train:
     lr_decay: none
     ema_decay: 0.0
     init_from: ""
+model:
+  # the networks place the palm origin itself, not a grasp point of each type's fingers
+  grasp_points: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]

@@ -4,10 +4,11 @@ from typing import Literal
 import pytest
 import yaml
 
-from graspwgan.core.config import bounded, from_dict, load_section
+from graspwgan.core.config import bounded, from_dict, load_section, read_yaml
 from graspwgan.core.errors import ConfigError
-from graspwgan.core.params import CameraConfig, PrimitivesConfig
-from tests.conftest import PARAMS
+from graspwgan.core.params import CameraConfig, Params, PrimitivesConfig
+from graspwgan.core.profiles import exp_args, write_profile
+from tests.conftest import PARAMS, REPO
 
 
 @dataclass(frozen=True)
@@ -73,3 +74,52 @@ def test_inverted_range_is_rejected(tmp_path):
 def test_missing_file_is_named(tmp_path):
     with pytest.raises(ConfigError, match="nope.yaml does not exist"):
         load_section(tmp_path / "nope.yaml", "camera", CameraConfig)
+
+
+def test_whole_params_file_loads_into_one_root():
+    params = Params.load(PARAMS)
+    assert params.camera.width == 32 and set(params.train) == {"primitives", "ycb"}
+    assert params.label_ycb.planned_top_k == 5
+
+
+def test_unknown_or_missing_section_is_refused(tmp_path):
+    data = yaml.safe_load(PARAMS.read_text())
+    data["primitves"] = data.pop("prep_primitives")
+    path = tmp_path / "params.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError, match="primitves: unknown parameter"):
+        Params.load(path)
+    del data["primitves"]
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError, match="prep_primitives: required parameter is missing"):
+        Params.load(path)
+
+
+@pytest.mark.parametrize("value", [float("inf"), float("-inf"), float("nan")])
+def test_non_finite_numbers_are_refused(tmp_path, value):
+    data = yaml.safe_load(PARAMS.read_text())
+    data["prep_primitives"]["density"] = value
+    path = tmp_path / "params.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError, match="prep_primitives.density: .* finite"):
+        Params.load(path)
+
+
+@pytest.mark.parametrize("profile", ["params-paper.yaml", "params-paper-recipe.yaml"])
+def test_profiles_give_valid_params_through_exp_args(tmp_path, profile):
+    args = exp_args(REPO / profile, PARAMS)
+    assert args and args[0] == "-S"
+    merged = tmp_path / "params.yaml"
+    write_profile(PARAMS, read_yaml(REPO / profile), merged)
+    Params.load(merged)
+
+
+def test_the_paper_recipe_profile_is_the_papers_loss_and_labels(tmp_path):
+    merged = tmp_path / "params.yaml"
+    write_profile(PARAMS, read_yaml(REPO / "params-paper-recipe.yaml"), merged)
+    params = Params.load(merged)
+    for train in params.train.values():
+        assert (train.frame, train.symmetry, train.init_from) == ("world", "none", "")
+        assert train.best_of_many_weight == train.nearest_label_weight == train.ema_decay == 0
+    assert params.label_ycb.planned_top_k == 0
+    assert all(p == (0.0, 0.0, 0.0) for p in params.model.grasp_points)

@@ -139,10 +139,14 @@ def test_training_moves_samples_to_their_own_cluster(toy_dir: Path, tmp_path: Pa
     before = _mean_distances(Generator(model, DEPTH))
     train(dataset(toy_dir, cfg), model, cfg, DEPTH, tmp_path)
     after = _mean_distances(load_generator(tmp_path)[0])
+    # Bounds with a margin over what training gives across seeds and machines' floats: over
+    # seeds 0-5 at 1 and 2 torch threads, own/other was at most 0.49 and the mean own distance
+    # at most 0.53 x the untrained one (an earlier bound tuned to one run, own < 0.5 x before
+    # per image, failed on another machine; per image it ranged 0.07-1.8 over those seeds).
     own, other = np.diag(after), np.diag(after[::-1])
-    assert np.all(own < 0.3 * other), after
-    assert np.all(own < 0.5 * np.diag(before)), (before, after)
-    assert not np.all(np.diag(before) < 0.3 * np.diag(before[::-1]))  # fails untrained
+    assert np.all(own < 0.65 * other), after
+    assert own.mean() < 0.7 * np.diag(before).mean(), (before, after)
+    assert not np.any(np.diag(before) < 0.65 * np.diag(before[::-1]))  # untrained: ratio ~1
 
 
 def test_grasp_distance_terms() -> None:
