@@ -30,5 +30,6 @@ __getattr__, __dir__, __all__ = attach(__name__, {
         "write_torch",
     ],
     "progress": ["console", "summary", "track"],
+    "lifetime": ["die_with_parent", "exit_on_sigterm"],
     "runner": ["run_app"],
 })

@@ -4,6 +4,9 @@ stderr, exit 2 for what the caller must fix (params, arguments) and 1 for a runt
 
 Known errors are `GraspwganError` and the OS errors of a missing or unwritable file, whose
 messages already name the file. Anything else is a bug and keeps its traceback.
+
+SIGTERM ends a command like an error would, cleanup included; a stage that DVC runs (DVC sets
+`DVC_STAGE`) also ends when DVC dies, so `kill` of `dvc repro` leaves no stage running on.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ import sys
 import typer
 
 from graspwgan.core.errors import GraspwganError, exit_code
+from graspwgan.core.lifetime import die_with_parent, exit_on_sigterm
 
 DEBUG_ENV = "GRASPWGAN_DEBUG"
 KNOWN_ERRORS = (GraspwganError, FileNotFoundError, PermissionError, IsADirectoryError)
@@ -24,6 +28,9 @@ def run_app(app: typer.Typer, argv: list[str] | None = None) -> None:
     args = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in args or os.environ.get(DEBUG_ENV, "") not in ("", "0")
     args = [a for a in args if a != "--debug"]
+    exit_on_sigterm()
+    if os.environ.get("DVC_STAGE"):
+        die_with_parent()
     try:
         app(args)
     except KNOWN_ERRORS as exc:

@@ -6,13 +6,16 @@ trial is a pure function of (object, grasp, yaw, configs), so the records are id
 and N workers; they are keyed and sorted by trial index. If a worker dies (segfault, OOM kill),
 the pool breaks: the finished chunks are kept, a fresh pool reruns only the unfinished ones, up
 to `simulation.max_retries` times per chunk, so no trial is lost or counted twice. A chunk that
-still cannot finish is recorded as `unstable` with the reason, never silently dropped.
+still cannot finish is recorded as `unstable` with the reason, never silently dropped. Workers
+die with the process that started them (`graspwgan.core.lifetime`), and an interrupted run
+drops its queued chunks instead of waiting for them.
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import signal
 from collections.abc import Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
@@ -20,6 +23,7 @@ from concurrent.futures.process import BrokenProcessPool
 import numpy as np
 import pandas as pd
 
+from graspwgan.core.lifetime import die_with_parent
 from graspwgan.core.params import HandConfig, SimulationConfig
 from graspwgan.core.progress import make_progress
 from graspwgan.scene.spec import SceneObject
@@ -66,7 +70,10 @@ def _run_pool(chunks: list[list[Task]], hand_cfg: HandConfig, cfg: SimulationCon
     pending = dict(enumerate(chunks))
     attempts = dict.fromkeys(pending, 0)
     while pending:
-        with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
+        before = set(mp.active_children())
+        pool = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"),
+                                   initializer=_worker_init, initargs=(os.getpid(),))
+        try:
             futures: dict[Future, int] = {
                 pool.submit(_run_chunk, c, hand_cfg, cfg): k for k, c in pending.items()}
             for fut, k in futures.items():
@@ -77,10 +84,21 @@ def _run_pool(chunks: list[list[Task]], hand_cfg: HandConfig, cfg: SimulationCon
                     continue
                 del pending[k]
                 advance(len(chunks[k]))
+        except BaseException:  # Ctrl-C, SIGTERM: stop the workers, do not wait for their chunks
+            for process in set(mp.active_children()) - before:
+                process.terminate()
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown(wait=True)
         for k in [k for k in pending if attempts[k] > cfg.max_retries]:
             records += _died(pending.pop(k), f"worker died {attempts[k]} times")
             advance(len(chunks[k]))
     return records
+
+
+def _worker_init(owner: int) -> None:
+    """A worker ends with the process that started it (a killed stage leaves no workers)."""
+    die_with_parent(signal.SIGKILL, owner)
 
 
 def evaluate_trials(objects: Sequence[SceneObject], grasps: np.ndarray,

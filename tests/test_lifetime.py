@@ -1,0 +1,115 @@
+"""No process outlives its parent: killing a stage's main process takes its pool workers and
+the resource tracker with it, and a stage DVC started ends when DVC dies."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import REPO
+
+pytestmark = pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads /proc (Linux)")
+
+EVALUATE = """
+from graspwgan.baselines.planner import plan_grasps
+from graspwgan.core.lifetime import exit_on_sigterm
+from graspwgan.core.params import Params
+from graspwgan.scene.spec import PrimitiveObject
+from graspwgan.sim.engine import evaluate_trials
+
+exit_on_sigterm()
+p = Params.load("params.yaml")
+box = PrimitiveObject("box", "box", (0.05, 0.06, 0.08), 0.1, 1.0)
+grasps = plan_grasps(box, p.planner, 4)
+evaluate_trials([box] * 400, [grasps[i % len(grasps)] for i in range(400)], None,
+                p.simulation, p.hand, workers=2)
+"""
+
+SLEEPER = """
+import time, typer
+from graspwgan.core.runner import run_app
+app = typer.Typer()
+@app.command()
+def main() -> None:
+    time.sleep(120)
+run_app(app, [])
+"""
+
+PARENT = """
+import os, subprocess, sys, time
+child = subprocess.Popen([sys.executable, "-c", sys.argv[1]], env={**os.environ, "DVC_STAGE": "x"})
+print(child.pid, flush=True)
+time.sleep(120)
+"""
+
+
+def _children() -> dict[int, list[int]]:
+    tree: dict[int, list[int]] = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        tree.setdefault(int(fields[1]), []).append(int(stat.parent.name))
+    return tree
+
+
+def _descendants(pid: int) -> set[int]:
+    tree, out, todo = _children(), set(), [pid]
+    while todo:
+        for child in tree.get(todo.pop(), []):
+            out.add(child)
+            todo.append(child)
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+def _wait(condition, seconds: float) -> bool:
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        if condition():
+            return True
+        time.sleep(0.2)
+    return condition()
+
+
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
+def test_killing_the_main_process_leaves_no_worker(sig: int) -> None:
+    proc = subprocess.Popen([sys.executable, "-c", EVALUATE], cwd=REPO)
+    try:
+        assert _wait(lambda: len(_descendants(proc.pid)) >= 3, 60), "workers never started"
+        time.sleep(1.0)  # the workers are simulating
+        family = _descendants(proc.pid)
+        os.kill(proc.pid, sig)
+        proc.wait(30)
+        assert _wait(lambda: not any(_alive(p) for p in family), 15), \
+            f"survivors: {[p for p in family if _alive(p)]}"
+    finally:
+        proc.kill()
+
+
+def test_a_stage_under_dvc_ends_when_its_parent_dies() -> None:
+    parent = subprocess.Popen([sys.executable, "-c", PARENT, SLEEPER], stdout=subprocess.PIPE,
+                              text=True)
+    try:
+        child = int(parent.stdout.readline())
+        time.sleep(1.0)
+        assert _alive(child)
+        parent.kill()
+        parent.wait(10)
+        assert _wait(lambda: not _alive(child), 10), "the stage outlived its parent"
+    finally:
+        parent.kill()
