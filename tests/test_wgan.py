@@ -249,6 +249,58 @@ def test_interrupted_run_with_decay_and_average_resumes_bit_for_bit(toy_dir: Pat
     assert "different config" in note
 
 
+def test_a_changed_config_keeps_the_old_checkpoint_and_changing_back_resumes_it(
+        toy_dir: Path, tmp_path: Path) -> None:
+    out = tmp_path / "models" / "toy"
+    first = train(dataset(toy_dir, TRAIN), MODEL, TRAIN, DEPTH, out)
+    weights = torch.load(out / "generator.pt", weights_only=True)["state_dict"]
+    other = dataclasses.replace(TRAIN, lr=2e-4)
+    changed = train(dataset(toy_dir, other), MODEL, other, DEPTH, out)
+    assert "moved to" in changed.note and len(list((tmp_path / "models" / "stash").iterdir())) == 1
+    back = train(dataset(toy_dir, TRAIN), MODEL, TRAIN, DEPTH, out)
+    assert "came back" in back.note and back.epochs_run == 0 and first.epochs_run == 1
+    again = torch.load(out / "generator.pt", weights_only=True)["state_dict"]
+    assert all(torch.equal(weights[k], again[k]) for k in weights)
+
+
+def test_divergence_stops_training_and_keeps_the_good_files(
+        toy_dir: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from graspwgan.core.errors import TrainingDivergedError
+
+    cfg = dataclasses.replace(TRAIN, epochs=2)
+    train(dataset(toy_dir, cfg), MODEL, cfg, DEPTH, tmp_path)
+    good = {n: (tmp_path / n).read_bytes() for n in ("generator.pt", "critic.pt", "checkpoint.pt")}
+    original = ShardDataset.epoch
+
+    def nan_batches(self, epoch):  # a NaN image poisons every loss from the first step on
+        for batch in original(self, epoch):
+            batch.depth[:] = np.nan
+            yield batch
+
+    monkeypatch.setattr(ShardDataset, "epoch", nan_batches)
+    longer = dataclasses.replace(cfg, epochs=3)
+    with pytest.raises(TrainingDivergedError, match="epoch 3: .* not finite"):
+        train(dataset(toy_dir, longer), MODEL, longer, DEPTH, tmp_path)
+    assert {n: (tmp_path / n).read_bytes() for n in good} == good
+
+
+def test_unreadable_or_diverged_model_files_are_named(tmp_path: Path) -> None:
+    from graspwgan.core.errors import InputFileError
+
+    torch.manual_seed(0)
+    generator = Generator(MODEL, DEPTH)
+    save_model(generator, "generator", tmp_path / "generator.pt", epochs=0)
+    data = (tmp_path / "generator.pt").read_bytes()
+    (tmp_path / "generator.pt").write_bytes(data[: len(data) // 2])
+    with pytest.raises(InputFileError, match="generator.pt is unreadable"):
+        load_generator(tmp_path)
+    with torch.no_grad():
+        next(generator.parameters()).fill_(float("nan"))
+    save_model(generator, "generator", tmp_path / "generator.pt", epochs=0)
+    with pytest.raises(InputFileError, match="not finite"):
+        load_generator(tmp_path)
+
+
 def test_init_from_starts_from_the_saved_networks_and_refuses_another_network(
         toy_dir: Path, tmp_path: Path) -> None:
     from graspwgan.core.errors import ConfigError

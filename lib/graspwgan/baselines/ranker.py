@@ -22,8 +22,9 @@ import numpy as np
 import torch
 from torch import nn
 
-from graspwgan.core.atomic import write_torch
+from graspwgan.core.atomic import read_torch, write_torch
 from graspwgan.core.config import from_dict
+from graspwgan.core.errors import InputFileError
 from graspwgan.core.grasp import POS, QUAT, TYPE
 from graspwgan.core.params import RankerConfig
 from graspwgan.core.rotations import quat_to_mat
@@ -186,9 +187,10 @@ def load_ranker(path: str | Path) -> RankerNet:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no ranker at {path}: run the train_ranker stage first")
-    payload = torch.load(path, map_location="cpu", weights_only=True)
+    payload = read_torch(path, "ranker")
     if payload.get("format") != RANKER_FORMAT:
-        raise ValueError(f"{path} is not a graspwgan ranker (format {payload.get('format')!r})")
+        raise InputFileError(f"{path} is not a graspwgan ranker (format "
+                             f"{payload.get('format')!r})")
     net = RankerNet(from_dict(RankerConfig, payload["config"], "train_ranker"))
     net.load_state_dict(payload["state_dict"])
     return net.eval()

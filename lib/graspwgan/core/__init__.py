@@ -6,8 +6,9 @@ from graspwgan.core.lazy import attach
 
 __getattr__, __dir__, __all__ = attach(__name__, {
     "errors": [
-        "ConfigError", "GraspwganError", "InvalidGraspError", "MeshError", "RenderUnavailableError",
-        "ShardDataError", "UsageError", "exit_code",
+        "ConfigError", "GraspwganError", "InputFileError", "InvalidGraspError", "MeshError",
+        "RenderUnavailableError", "ShardDataError", "TrainingDivergedError", "UsageError",
+        "exit_code",
     ],
     "params": [
         "AugmentConfig", "CameraConfig", "DATASETS", "EvaluateConfig", "EvaluateYcbConfig",
@@ -26,7 +27,8 @@ __getattr__, __dir__, __all__ = attach(__name__, {
         "rot_z", "rotate_vec",
     ],
     "atomic": [
-        "atomic_dir", "atomic_file", "read_parquet", "write_json", "write_parquet", "write_text",
+        "atomic_dir", "atomic_file", "read_parquet", "read_torch", "write_json", "write_parquet",
+        "write_text",
         "write_torch",
     ],
     "progress": ["console", "summary", "track"],

@@ -16,6 +16,8 @@ from pathlib import Path
 
 import pandas as pd
 
+from graspwgan.core.errors import InputFileError
+
 
 def _umask() -> int:
     mask = os.umask(0)
@@ -72,7 +74,9 @@ def write_torch(payload: object, path: str | Path) -> None:
     """`torch.save` atomically, with the same bytes for the same payload.
 
     Saved straight to the temporary file, torch names the archive inside after that file's
-    random name, so every save of equal weights differs and DVC reruns what depends on it."""
+    random name, so every save of equal weights differs and DVC reruns what depends on it.
+    torch is imported here, not at the top: the stages that never touch a network start
+    without it."""
     import io
 
     import torch
@@ -89,6 +93,24 @@ def read_parquet(path: str | Path, what: str) -> pd.DataFrame:
     if not path.is_file():
         raise FileNotFoundError(f"{what} not found at {path}: run the stage that produces it")
     return pd.read_parquet(path)
+
+
+def read_torch(path: str | Path, what: str) -> dict:
+    """`torch.load` of a graspwgan file (tensors and plain data only), with errors that name
+    the file: missing, or unreadable (truncated, not a torch file)."""
+    import torch  # as in write_torch
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{what} not found at {path}: run the stage that produces it")
+    try:
+        payload = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises assorted errors for a damaged archive
+        raise InputFileError(f"{what} {path} is unreadable (truncated or not a torch file): "
+                             f"{type(exc).__name__}: {exc}") from exc
+    if not isinstance(payload, dict):
+        raise InputFileError(f"{what} {path} does not hold a graspwgan payload")
+    return payload
 
 
 def write_json(data: dict, path: str | Path) -> None:

@@ -8,8 +8,9 @@ class that earlier code raised (ValueError, RuntimeError), so callers that catch
 
 from __future__ import annotations
 
-__all__ = ["ConfigError", "GraspwganError", "InvalidGraspError", "MeshError",
-           "RenderUnavailableError", "ShardDataError", "UsageError", "exit_code"]
+__all__ = ["ConfigError", "GraspwganError", "InputFileError", "InvalidGraspError", "MeshError",
+           "RenderUnavailableError", "ShardDataError", "TrainingDivergedError", "UsageError",
+           "exit_code"]
 
 
 class GraspwganError(Exception):
@@ -34,6 +35,14 @@ class MeshError(GraspwganError, ValueError):
 
 class ShardDataError(GraspwganError, ValueError):
     """A training shard is missing, unreadable or breaks the shard contract."""
+
+
+class InputFileError(GraspwganError, ValueError):
+    """An input file exists but cannot be read (truncated, another format) or holds bad values."""
+
+
+class TrainingDivergedError(GraspwganError, RuntimeError):
+    """A loss or a weight became non-finite; nothing of the run was saved after it."""
 
 
 class RenderUnavailableError(GraspwganError, RuntimeError):

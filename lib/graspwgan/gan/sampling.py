@@ -15,6 +15,8 @@ from typing import Any
 import numpy as np
 import torch
 
+from graspwgan.core.atomic import read_torch
+from graspwgan.core.errors import GraspwganError, InputFileError
 from graspwgan.core.grasp import GRASP_DIM, GRASP_TYPES, QUAT, TYPE
 from graspwgan.core.rotations import quat_canonical
 from graspwgan.gan.networks import (
@@ -36,9 +38,15 @@ def load_generator(model_dir: str | Path) -> tuple[Generator, dict[str, Any]]:
         path = path / GENERATOR_FILE
     if not path.is_file():
         raise FileNotFoundError(f"no generator at {path}: run the train stage first")
-    payload = torch.load(path, map_location="cpu", weights_only=True)
+    payload = read_torch(path, "generator")
     if payload.get("format") != MODEL_FORMAT.format(kind="generator"):
-        raise ValueError(f"{path} is not a graspwgan generator (format {payload.get('format')!r})")
+        raise InputFileError(f"{path} is not a graspwgan generator (format "
+                             f"{payload.get('format')!r})")
+    bad = [k for k, v in payload["state_dict"].items()
+           if v.is_floating_point() and not torch.isfinite(v).all()]
+    if bad:
+        raise InputFileError(f"{path}: weights {bad[0]} are not finite (a diverged training "
+                             "run); retrain")
     model_cfg, depth_range, camera = configs_from_dict(payload["config"])
     generator = Generator(model_cfg, depth_range, camera)
     generator.load_state_dict(payload["state_dict"])
@@ -100,6 +108,9 @@ def sample_grasps(generator: Generator, depth_images: np.ndarray, n_per_image: i
             out[sl] = from_network_space(grasps, generator.cfg,
                                          heading[sl].to(device) if turn else None).cpu()
     grasps = out.numpy().astype(np.float64).reshape(len(depth), n, GRASP_DIM)
+    if not np.isfinite(grasps).all():
+        raise GraspwganError("the generator produced non-finite grasps (its weights or these "
+                             "depth images are out of what it was trained on)")
     grasps[..., QUAT] = quat_canonical(grasps[..., QUAT])  # exact unit length in float64
     return grasps
 

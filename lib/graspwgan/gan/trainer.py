@@ -34,7 +34,10 @@ CPU.
 from __future__ import annotations
 
 import copy
+import hashlib
 import json
+import math
+import os
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
@@ -43,8 +46,8 @@ from typing import Any
 
 import torch
 
-from graspwgan.core.atomic import write_torch
-from graspwgan.core.errors import ConfigError
+from graspwgan.core.atomic import read_torch, write_torch
+from graspwgan.core.errors import ConfigError, TrainingDivergedError
 from graspwgan.core.params import CameraConfig, ModelConfig, TrainConfig
 from graspwgan.gan.batches import Batch, ShardDataset
 from graspwgan.gan.networks import (
@@ -148,7 +151,7 @@ def load_init(state: TrainState, init_dir: Path, depth_range: DepthRange,
         if not path.is_file():
             raise FileNotFoundError(f"train.init_from: no {kind} at {path}: train that "
                                     "dataset first")
-        payload = torch.load(path, map_location="cpu", weights_only=True)
+        payload = read_torch(path, f"train.init_from {kind}")
         saved = _normalised(payload["config"])
         if kind == "generator" and saved != want:
             differs = [f"model.{k}" for k in sorted({**saved["model"], **want["model"]})
@@ -168,12 +171,9 @@ def init_fingerprint(init_dir: Path | None) -> str:
     rerun on a complete checkpoint) writes other bytes."""
     if init_dir is None:
         return ""
-    import hashlib
-
     digest = hashlib.sha256()
     for kind in ("generator", "critic"):
-        weights = torch.load(init_dir / f"{kind}.pt", map_location="cpu",
-                             weights_only=True)["state_dict"]
+        weights = read_torch(init_dir / f"{kind}.pt", f"train.init_from {kind}")["state_dict"]
         for name in sorted(weights):
             digest.update(name.encode())
             digest.update(weights[name].contiguous().numpy().tobytes())
@@ -379,11 +379,38 @@ def save_checkpoint(state: TrainState, path: Path, key: dict[str, Any]) -> None:
     write_torch(payload, path)
 
 
+def stash_path(path: Path, key: dict[str, Any]) -> Path:
+    """Where the checkpoint of another run (config, data, init) waits beside this one:
+    models/stash/<dataset>-<hash of its resume key>.pt, outside the model folder, which is a
+    DVC dep of the stages after training."""
+    digest = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:12]
+    return path.parent.parent / "stash" / f"{path.parent.name}-{digest}.pt"
+
+
+def swap_checkpoint(path: Path, key: dict[str, Any]) -> str:
+    """Before a run starts: move a checkpoint of another run aside to its stash, and bring
+    this run's stashed checkpoint back, if there is one. So one accidental param change costs
+    no finished run: changing it back resumes where that run was. Returns what was done."""
+    notes = []
+    if path.is_file():
+        old = read_torch(path, "training checkpoint")
+        if old.get("format") == CHECKPOINT_FORMAT and old.get("resume_key") != key:
+            aside = stash_path(path, old["resume_key"])
+            aside.parent.mkdir(parents=True, exist_ok=True)
+            os.replace(path, aside)
+            notes.append(f"the checkpoint of a different config or data was moved to {aside}")
+    mine = stash_path(path, key)
+    if not path.is_file() and mine.is_file():
+        os.replace(mine, path)
+        notes.append(f"this config's checkpoint came back from {mine}")
+    return "; ".join(notes)
+
+
 def try_resume(state: TrainState, path: Path, key: dict[str, Any], epochs: int) -> str:
     """Load `path` into `state` if it belongs to this run; return why it was (not) used."""
     if not path.is_file():
         return "no checkpoint, starting fresh"
-    ckpt = torch.load(path, map_location="cpu", weights_only=True)
+    ckpt = read_torch(path, "training checkpoint")
     if ckpt.get("format") != CHECKPOINT_FORMAT or ckpt.get("resume_key") != key:
         return f"checkpoint {path} is from a different config or data, starting fresh"
     if ckpt["epoch"] > epochs:
@@ -398,6 +425,26 @@ def try_resume(state: TrainState, path: Path, key: dict[str, Any], epochs: int) 
     torch.set_rng_state(ckpt["torch_rng"])
     state.epoch, state.step, state.history = ckpt["epoch"], ckpt["step"], list(ckpt["history"])
     return f"resumed from {path} after epoch {state.epoch}"
+
+
+def check_finite_weights(module: torch.nn.Module, what: str) -> None:
+    """TrainingDivergedError naming the first non-finite parameter or buffer of `module`."""
+    for name, tensor in [*module.named_parameters(), *module.named_buffers()]:
+        if tensor.is_floating_point() and not torch.isfinite(tensor).all():
+            raise TrainingDivergedError(f"{what}: {name} is not finite; the last checkpoint "
+                                        "and model files are kept (lower train.<dataset>.lr?)")
+
+
+def check_finite(state: TrainState, metrics: dict[str, float]) -> None:
+    """Stop before an epoch whose losses or weights are non-finite is checkpointed or exported:
+    what is on disk stays the last good state."""
+    bad = sorted(k for k, v in metrics.items() if not math.isfinite(v))
+    if bad:
+        raise TrainingDivergedError(f"epoch {state.epoch}: {', '.join(bad)} not finite; the "
+                                    "last checkpoint and model files are kept (lower "
+                                    "train.<dataset>.lr?)")
+    check_finite_weights(state.generator, f"epoch {state.epoch}, generator")
+    check_finite_weights(state.critic, f"epoch {state.epoch}, critic")
 
 
 def save_model(module: Generator | Critic, kind: str, path: Path, epochs: int) -> None:
@@ -472,12 +519,14 @@ def train(data: ShardDataset, model_cfg: ModelConfig, train_cfg: TrainConfig,
     key = resume_key(model_cfg, train_cfg, depth_range, data, camera,
                      init_fingerprint(init_dir))
     ckpt_path = out_dir / "checkpoint.pt"
-    note = try_resume(state, ckpt_path, key, train_cfg.epochs)
+    swapped = swap_checkpoint(ckpt_path, key)
+    note = "; ".join(n for n in (swapped, try_resume(state, ckpt_path, key, train_cfg.epochs)) if n)
     resumed_from = state.epoch if note.startswith("resumed") else None
     metrics_log = _Metrics(Path(live_dir) if live_dir else None, state.history)
     first, start, wait = state.epoch, time.perf_counter(), 0.0
     while state.epoch < train_cfg.epochs:
         metrics = run_epoch(state, data, train_cfg, device)
+        check_finite(state, metrics)
         wait += metrics["data_wait_fraction"] * metrics["epoch_seconds"]
         metrics_log.log(metrics)
         if state.epoch % train_cfg.checkpoint_every == 0 or state.epoch == train_cfg.epochs:
@@ -485,8 +534,9 @@ def train(data: ShardDataset, model_cfg: ModelConfig, train_cfg: TrainConfig,
         if on_epoch is not None:
             on_epoch(state.epoch, metrics)
     metrics_log.end()
-    save_model(exported_generator(state, data, train_cfg, device), "generator",
-               out_dir / "generator.pt", state.epoch)
+    generator = exported_generator(state, data, train_cfg, device)
+    check_finite_weights(generator, f"the exported generator after epoch {state.epoch}")
+    save_model(generator, "generator", out_dir / "generator.pt", state.epoch)
     save_model(state.critic, "critic", out_dir / "critic.pt", state.epoch)
     seconds = time.perf_counter() - start
     run = state.epoch - first
