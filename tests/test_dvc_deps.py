@@ -15,7 +15,8 @@ import re
 from pathlib import Path
 
 import pytest
-import yaml
+
+from graspwgan.core.outputs import dvc_stages
 
 REPO = Path(__file__).resolve().parents[1]
 ROOTS = {"graspwgan": REPO / "lib", "stages": REPO}
@@ -99,17 +100,7 @@ def runs(module: str) -> set[Path]:
 
 def stages() -> dict[str, dict]:
     """Every stage of dvc.yaml, foreach items expanded (`name@key`)."""
-    spec = yaml.safe_load((REPO / "dvc.yaml").read_text())["stages"]
-    out = {}
-    for name, stage in spec.items():
-        if "foreach" not in stage:
-            out[name] = stage
-            continue
-        for key, item in stage["foreach"].items():
-            text = yaml.safe_dump(stage["do"]).replace("${key}", key)
-            text = re.sub(r"\$\{item\.(\w+)\}", lambda m, it=item: str(it[m.group(1)]), text)
-            out[f"{name}@{key}"] = yaml.safe_load(text)
-    return out
+    return dvc_stages(REPO / "dvc.yaml")
 
 
 def stage_module(stage: dict) -> str:

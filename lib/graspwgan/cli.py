@@ -52,7 +52,7 @@ def simulate(
     from graspwgan.baselines.planner import plan_grasps
     from graspwgan.core.params import Params
     from graspwgan.scene.spec import PrimitiveObject
-    from graspwgan.sim.trial import run_trial
+    from graspwgan.sim.trial import check_grasp, run_trial
 
     p = Params.load(params)
     prim = p.prep_primitives
@@ -70,6 +70,8 @@ def simulate(
         except ValueError as exc:
             raise typer.BadParameter(f"not a list of numbers: {exc}",
                                      param_hint="--grasp") from exc
+        if (error := check_grasp(g, p.simulation)) is not None:
+            raise typer.BadParameter(error, param_hint="--grasp")
     else:
         grasps = plan_grasps(obj, p.planner, planner_rank + 1)
         if planner_rank >= len(grasps):
@@ -108,18 +110,17 @@ def sample(
     seed: Annotated[int, typer.Option(help="Seed of the latents z ~ U[-1,1]^latent_dim.")] = 0,
 ) -> None:
     """Print grasps sampled from a trained generator for the given depth image(s)."""
-    import numpy as np
-
-    from graspwgan.gan.sampling import format_grasps, load_generator, sample_grasps
+    from graspwgan.gan.sampling import (
+        format_grasps,
+        load_depth_file,
+        load_generator,
+        sample_grasps,
+    )
 
     if format not in ("json", "csv"):
         raise typer.BadParameter(f"--format must be json or csv, got {format!r}")
-    if not depth.is_file():
-        raise typer.BadParameter(f"depth file {depth} does not exist")
-    images = np.load(depth)
-    if images.ndim in (1, 2) and images.size == 1024:
-        images = images.reshape(1, 1024)
     generator, _ = load_generator(model)
+    images = load_depth_file(depth, generator.depth_range)
     typer.echo(format_grasps(sample_grasps(generator, images, n, seed=seed), format), nl=False)
 
 

@@ -26,11 +26,10 @@ from graspwgan.core.atomic import read_torch, write_torch
 from graspwgan.core.config import from_dict
 from graspwgan.core.errors import InputFileError
 from graspwgan.core.grasp import POS, QUAT, TYPE
-from graspwgan.core.params import RankerConfig
+from graspwgan.core.params import DEPTH_SIDE, RankerConfig
 from graspwgan.core.rotations import quat_to_mat
 
 RANKER_FORMAT = "graspwgan.ranker/1"
-DEPTH_SIDE = 32
 GRASP_FEATURES = 3 + 9 + (TYPE.stop - TYPE.start)
 
 

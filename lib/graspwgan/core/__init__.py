@@ -33,5 +33,6 @@ __getattr__, __dir__, __all__ = attach(__name__, {
     ],
     "progress": ["console", "summary", "track"],
     "lifetime": ["die_with_parent", "exit_on_sigterm"],
+    "outputs": ["check_stage_outputs", "dvc_stages", "output_paths"],
     "runner": ["run_app"],
 })

@@ -26,6 +26,8 @@ from graspwgan.core.errors import ConfigError, UsageError
 from graspwgan.core.grasp import GRASP_TYPES
 
 DATASETS = ("primitives", "ycb")
+DEPTH_SIDE = 32  # depth images are DEPTH_SIDE x DEPTH_SIDE: the networks' input (the paper's)
+DEPTH_PIXELS = DEPTH_SIDE * DEPTH_SIDE
 
 
 @dataclass(frozen=True)
@@ -43,6 +45,9 @@ class CameraConfig:
             raise ConfigError(f"camera.near ({self.near}) must be below camera.far ({self.far})")
         if np.allclose(self.pos, self.lookat):
             raise ConfigError("camera.pos and camera.lookat coincide")
+        if (self.width, self.height) != (DEPTH_SIDE, DEPTH_SIDE):
+            raise ConfigError(f"camera.width, camera.height: {self.width}x{self.height}, but the "
+                              f"networks take {DEPTH_SIDE}x{DEPTH_SIDE} depth images")
 
 
 @dataclass(frozen=True)
@@ -192,7 +197,7 @@ class GpdConfig:
 
 @dataclass(frozen=True)
 class PrimitivesConfig:
-    seed: int
+    seed: int = field(metadata=bounded(ge=0))
     n_train: int = field(metadata=bounded(ge=1))
     n_test_per_shape: int = field(metadata=bounded(ge=1))
     box_edge: tuple[float, ...] = field(metadata=bounded(gt=0, length=2))
@@ -220,7 +225,7 @@ class DecompositionConfig:
     mcts_max_depth: int = field(metadata=bounded(ge=1))
     mcts_nodes: int = field(metadata=bounded(ge=1))
     max_hull_vertices: int = field(metadata=bounded(ge=4))
-    seed: int
+    seed: int = field(metadata=bounded(ge=0))
 
 
 @dataclass(frozen=True)
@@ -246,7 +251,7 @@ class PrepYcbConfig:
     download_url: str
     names: tuple[str, ...]  # restrict to these objects (empty: all the source has)
     max_objects: int = field(metadata=bounded(ge=1))
-    seed: int
+    seed: int = field(metadata=bounded(ge=0))
     test_fraction: float = field(metadata=bounded(ge=0, lt=1))
     density: float = field(metadata=bounded(gt=0))  # kg/m^3
     friction: float = field(metadata=bounded(gt=0))
@@ -268,7 +273,7 @@ class PrepYcbConfig:
 class SampleYcbConfig:
     """params.yaml `sample_ycb`."""
 
-    seed: int
+    seed: int = field(metadata=bounded(ge=0))
     candidates_per_object: int = field(metadata=bounded(ge=1))  # simulated per object
     image_rotations: int = field(metadata=bounded(ge=1, le=360))  # depth yaws per object
 
@@ -284,7 +289,7 @@ class PlanYcbConfig:
 class RankerConfig:
     """params.yaml `train_ranker` (network, training, decision threshold)."""
 
-    seed: int
+    seed: int = field(metadata=bounded(ge=0))
     conv_channels: tuple[int, ...] = field(metadata=bounded(ge=1))  # stride-2 3x3 convs
     depth_features: int = field(metadata=bounded(ge=1))
     grasp_hidden: int = field(metadata=bounded(ge=1))
@@ -360,7 +365,7 @@ class TrainConfig:
 class EvaluateConfig:
     """`evaluate_primitives`: yaw and latent seed, and the diversity study's sample count."""
 
-    seed: int
+    seed: int = field(metadata=bounded(ge=0))
     diversity_samples: int = field(metadata=bounded(ge=2))
 
 
@@ -368,7 +373,7 @@ class EvaluateConfig:
 class EvaluateYcbConfig:
     """params.yaml `evaluate_ycb`."""
 
-    seed: int
+    seed: int = field(metadata=bounded(ge=0))
     yaws_per_object: int = field(metadata=bounded(ge=1))
     grasps: int = field(metadata=bounded(ge=1))  # best of this many (paper: 5)
     timing_repeats: int = field(metadata=bounded(ge=1))

@@ -18,6 +18,7 @@ import typer
 
 from graspwgan.core.errors import GraspwganError, exit_code
 from graspwgan.core.lifetime import die_with_parent, exit_on_sigterm
+from graspwgan.core.outputs import RECOVERY_HINT, check_stage_outputs
 
 DEBUG_ENV = "GRASPWGAN_DEBUG"
 KNOWN_ERRORS = (GraspwganError, FileNotFoundError, PermissionError, IsADirectoryError)
@@ -29,13 +30,17 @@ def run_app(app: typer.Typer, argv: list[str] | None = None) -> None:
     debug = "--debug" in args or os.environ.get(DEBUG_ENV, "") not in ("", "0")
     args = [a for a in args if a != "--debug"]
     exit_on_sigterm()
-    if os.environ.get("DVC_STAGE"):
-        die_with_parent()
+    stage = os.environ.get("DVC_STAGE")
     try:
+        if stage:
+            die_with_parent()
+            check_stage_outputs(stage)
         app(args)
     except KNOWN_ERRORS as exc:
         if debug:
             raise
         message = " ".join(str(exc).split()) or type(exc).__name__
+        if stage:
+            message += "; " + RECOVERY_HINT.format(stage=stage)
         sys.stderr.write(f"error: {message}\n")
         raise SystemExit(exit_code(exc)) from None

@@ -16,9 +16,10 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from graspwgan.core.atomic import atomic_dir
+from graspwgan.core.errors import ShardDataError
 from graspwgan.core.grasp import GRASP_DIM
+from graspwgan.core.params import DEPTH_PIXELS
 
-DEPTH_PIXELS = 1024
 SHARD_SCHEMA = pa.schema([
     ("object_id", pa.string()),
     ("dataset", pa.string()),
@@ -95,9 +96,14 @@ def shard_paths(shard_dir: str | Path) -> list[Path]:
 
 def read_shard_arrays(path: str | Path) -> dict[str, np.ndarray]:
     """Depth (n, 1024), grasp (n, 11) and grasp_type (n,) of one shard as numpy arrays."""
-    table = pq.read_table(path, columns=["depth", "grasp", "grasp_type"])
+    try:
+        table = pq.read_table(path, columns=["depth", "grasp", "grasp_type"])
+    except (OSError, ValueError, pa.ArrowException) as exc:  # truncated or not Parquet
+        raise ShardDataError(f"shard {path} is unreadable (truncated or not a shard): "
+                             f"{exc}") from exc
     if table.schema.field("depth").type != SHARD_SCHEMA.field("depth").type:
-        raise ValueError(f"{path}: depth column is not fixed_size_list<float32>[{DEPTH_PIXELS}]")
+        raise ShardDataError(f"{path}: depth column is not "
+                             f"fixed_size_list<float32>[{DEPTH_PIXELS}]")
     depth = table.column("depth").combine_chunks().flatten().to_numpy()
     grasp = table.column("grasp").combine_chunks().flatten().to_numpy()
     return {

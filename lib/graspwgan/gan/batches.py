@@ -32,7 +32,8 @@ import pyarrow.parquet as pq
 
 from graspwgan.core.errors import ShardDataError
 from graspwgan.core.grasp import GRASP_DIM
-from graspwgan.data.shards import DEPTH_PIXELS, SHARD_SCHEMA, read_shard_arrays, shard_paths
+from graspwgan.core.params import DEPTH_PIXELS
+from graspwgan.data.shards import SHARD_SCHEMA, read_shard_arrays, shard_paths
 from graspwgan.gan.heading import HeadingFrame
 
 

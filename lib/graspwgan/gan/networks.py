@@ -33,11 +33,9 @@ from torch import nn
 from graspwgan.core.config import from_dict
 from graspwgan.core.errors import ConfigError
 from graspwgan.core.grasp import GRASP_DIM, GRASP_TYPES, TYPE
-from graspwgan.core.params import CameraConfig, ModelConfig
+from graspwgan.core.params import DEPTH_SIDE, CameraConfig, ModelConfig
 from graspwgan.gan.heading import HeadingFrame, half_turn_representative, turn_about_z
 
-DEPTH_SIDE = 32
-DEPTH_PIXELS = DEPTH_SIDE * DEPTH_SIDE
 MODEL_FORMAT = "graspwgan.{kind}/1"  # .format(kind="generator" | "critic")
 
 

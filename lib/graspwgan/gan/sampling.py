@@ -16,12 +16,13 @@ import numpy as np
 import torch
 
 from graspwgan.core.atomic import read_torch
-from graspwgan.core.errors import GraspwganError, InputFileError
+from graspwgan.core.errors import GraspwganError, InputFileError, UsageError
 from graspwgan.core.grasp import GRASP_DIM, GRASP_TYPES, QUAT, TYPE
+from graspwgan.core.params import DEPTH_PIXELS
 from graspwgan.core.rotations import quat_canonical
 from graspwgan.gan.networks import (
-    DEPTH_PIXELS,
     MODEL_FORMAT,
+    DepthRange,
     Generator,
     configs_from_dict,
     from_network_space,
@@ -78,6 +79,36 @@ def _latents(b: int, n: int, dim: int, seed: int | None, z: np.ndarray | None) -
         raise ValueError(f"z must have shape ({n}, {dim}) or ({b}, {n}, {dim}), got "
                          f"{tuple(zt.shape)}")
     return zt
+
+
+def load_depth_file(path: str | Path, depth_range: DepthRange) -> np.ndarray:
+    """Depth images (B, 32, 32) from a .npy file, checked as the model's camera would give them:
+    float metres along the ray, finite, within [0, far] (misses read `far`). A UsageError
+    names the file and what is wrong: an integer image (millimetres?), values beyond `far`
+    (millimetres or another camera?), negative or non-finite values, a wrong shape, a file that
+    is not a .npy array."""
+    path = Path(path)
+    if not path.is_file():
+        raise UsageError(f"--depth {path}: no such file")
+    try:
+        images = np.load(path, allow_pickle=False)
+    except (ValueError, OSError, EOFError) as exc:  # empty, text, pickled
+        raise UsageError(f"--depth {path}: not a .npy array file ({exc})") from exc
+    if not np.issubdtype(images.dtype, np.floating):
+        raise UsageError(f"--depth {path}: {images.dtype} values; depth must be float metres "
+                         "(an integer image is usually millimetres: divide by 1000)")
+    if images.size % DEPTH_PIXELS or images.size == 0 or images.shape[-1] not in (32, 1024):
+        raise UsageError(f"--depth {path}: shape {images.shape}; want (32, 32) or (B, 32, 32) "
+                         "in the model's camera")
+    images = images.reshape(-1, 32, 32).astype(np.float64)
+    if not np.isfinite(images).all():
+        raise UsageError(f"--depth {path}: NaN or infinite values (fill holes with `far`, "
+                         f"{depth_range.far} m)")
+    low, high = float(images.min()), float(images.max())
+    if low < 0 or high > depth_range.far * (1 + 1e-6):
+        raise UsageError(f"--depth {path}: values in [{low:.4g}, {high:.4g}], but the model's "
+                         f"camera sees [0, {depth_range.far}] m (millimetres? another camera?)")
+    return images
 
 
 def sample_grasps(generator: Generator, depth_images: np.ndarray, n_per_image: int = 1,

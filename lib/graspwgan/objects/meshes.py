@@ -75,6 +75,7 @@ def load_mesh(path: str | Path, min_extent: float = 0.005, max_extent: float = 1
         raise MeshError(f"mesh file {path} does not exist")
     if path.stat().st_size == 0:
         raise MeshError(f"mesh file {path} is empty")
+    check_complete(path)
     try:
         # process=False: take the file as it is; we weld and clean below. A plain load (not
         # force="mesh") avoids trimesh's texture copy, which needs Pillow.
@@ -85,6 +86,24 @@ def load_mesh(path: str | Path, min_extent: float = 0.005, max_extent: float = 1
     mesh = clean_mesh(vertices, faces, path)
     check_units(mesh, path, min_extent, max_extent)
     return mesh
+
+
+def check_complete(path: Path) -> None:
+    """MeshError when a text mesh file ends mid-record: a copy or download cut short still
+    parses, as a part of the object, so it would be kept as if it were whole. Text OBJ files
+    end with a newline; text STL files with `endsolid`."""
+    with open(path, "rb") as fh:
+        fh.seek(max(0, path.stat().st_size - 256))
+        tail = fh.read()
+        fh.seek(0)
+        head = fh.read(80)
+    suffix = path.suffix.lower()
+    if suffix == ".obj" and not tail.endswith(b"\n"):
+        raise MeshError(f"mesh file {path} ends mid-line: it is truncated (an OBJ ends with a "
+                        "newline)")
+    if suffix == ".stl" and head.lstrip().startswith(b"solid") and b"facet" in head + tail \
+            and b"endsolid" not in tail:
+        raise MeshError(f"mesh file {path} is a text STL without `endsolid`: it is truncated")
 
 
 def _triangles(loaded: object, path: Path) -> tuple[np.ndarray, np.ndarray]:

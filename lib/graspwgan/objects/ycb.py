@@ -27,10 +27,10 @@ import numpy as np
 import pandas as pd
 import trimesh
 
-from graspwgan.core.errors import ConfigError
+from graspwgan.core.errors import ConfigError, GraspwganError, MeshError
 from graspwgan.core.params import PrepYcbConfig
 from graspwgan.core.progress import console, track
-from graspwgan.objects.meshes import MeshError, decompose, load_mesh, mesh_volume, rest_pose
+from graspwgan.objects.meshes import decompose, load_mesh, mesh_volume, rest_pose
 from graspwgan.scene.spec import MeshObject
 
 log = logging.getLogger(__name__)
@@ -47,7 +47,7 @@ class MeshSource:
     source: str
 
 
-class SkipObject(Exception):
+class SkipObject(GraspwganError):
     """The object is fine as a mesh but not usable here (e.g. too big for the hand)."""
 
 
@@ -80,14 +80,25 @@ def list_sources(cfg: PrepYcbConfig) -> list[MeshSource]:
     return found
 
 
+MESH_FILES = ("textured.obj", "nontextured.ply", "nontextured.stl")  # in order of preference
+
+
 def directory_sources(root: Path) -> list[MeshSource]:
-    """Objects of a standard YCB layout, ``<root>/<id>_<name>/google_16k/textured.obj``."""
+    """Objects of a standard YCB layout, ``<root>/<id>_<name>/google_16k/<mesh>``, with the
+    first of `MESH_FILES` that exists; a folder with none of them is named in a warning."""
     if not root.is_dir():
         raise ConfigError(f"prep_ycb.root: {root} is not a directory")
-    out = [MeshSource(d.name, d / "google_16k" / "textured.obj", "directory")
-           for d in sorted(root.iterdir()) if (d / "google_16k" / "textured.obj").is_file()]
+    out = []
+    for folder in sorted(d for d in root.iterdir() if d.is_dir()):
+        found = [folder / "google_16k" / f for f in MESH_FILES
+                 if (folder / "google_16k" / f).is_file()]
+        if found:
+            out.append(MeshSource(folder.name, found[0], "directory"))
+        else:
+            console.print(f"[yellow]warning[/yellow] {folder}: no google_16k/"
+                          f"{{{','.join(MESH_FILES)}}}, not an object")
     if not out:
-        raise ConfigError(f"prep_ycb.root: no <id>_<name>/google_16k/textured.obj under {root}")
+        raise ConfigError(f"prep_ycb.root: no <id>_<name>/google_16k/<mesh> under {root}")
     return out
 
 
@@ -243,8 +254,12 @@ def prep_ycb(cfg: PrepYcbConfig, out_dir: Path, progress: bool = True
         if skipped and skipped[-1][0] == src.name:
             console.print(f"[yellow]skipped[/yellow] {skipped[-1][1]}")
             log.info("skipped %s", skipped[-1][1])
-    df = pd.DataFrame(rows).sort_values("object_id", ignore_index=True) if rows else \
-        pd.DataFrame(columns=YCB_COLUMNS)
+    if not rows:
+        more = "; …" if len(skipped) > 3 else ""
+        reasons = "; ".join(f"{n}: {r}" for n, r in skipped[:3]) + more
+        raise GraspwganError(f"prep_ycb: none of the {len(skipped)} objects tried is usable, so "
+                             f"there is nothing to grasp ({reasons})")
+    df = pd.DataFrame(rows).sort_values("object_id", ignore_index=True)
     df["split"] = assign_splits(len(df), cfg.test_fraction, cfg.seed)
     return df, skipped
 
