@@ -225,3 +225,35 @@ def test_truncated_checkpoint_is_named(tmp_path):
     path.write_bytes(path.read_bytes()[:40])
     with pytest.raises(InputFileError, match="checkpoint.pt is unreadable"):
         try_resume(None, path, {}, 1)  # type: ignore[arg-type]
+
+
+# -- outputs as a set ---------------------------------------------------------------------
+
+def test_a_failure_while_writing_outputs_leaves_the_old_ones_untouched(tmp_path):
+    from graspwgan.core.atomic import output_set, write_text
+
+    (tmp_path / "trials.txt").write_text("old trials")
+    (tmp_path / "table.md").write_text("old table")
+    with pytest.raises(PermissionError), output_set():
+        write_text("new trials", tmp_path / "trials.txt")
+        raise PermissionError("reports/ is not writable")
+    assert (tmp_path / "trials.txt").read_text() == "old trials"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["table.md", "trials.txt"]
+    with output_set():
+        write_text("new trials", tmp_path / "trials.txt")
+        assert (tmp_path / "trials.txt").read_text() == "old trials"  # not yet
+        write_text("new table", tmp_path / "table.md")
+    assert (tmp_path / "trials.txt").read_text() == "new trials"
+    assert (tmp_path / "table.md").read_text() == "new table"
+
+
+def test_an_output_that_cannot_be_replaced_stops_the_set_before_any_move(tmp_path):
+    from graspwgan.core.atomic import output_set, write_text
+
+    (tmp_path / "labels.txt").write_text("old labels")
+    (tmp_path / "metrics.json").mkdir()  # a folder where the file must go
+    with pytest.raises(GraspwganError, match="metrics.json is a folder"), output_set():
+        write_text("new labels", tmp_path / "labels.txt")
+        write_text("{}", tmp_path / "metrics.json")
+    assert (tmp_path / "labels.txt").read_text() == "old labels"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["labels.txt", "metrics.json"]

@@ -44,8 +44,8 @@ MODEL = ModelConfig(latent_dim=2, conv_channels=(4, 8), depth_features=16,
 # the paper's recipe, small: world frame, no distance terms, no decay or weight average
 TRAIN = TrainConfig(epochs=1, batch_size=32, lr=1e-4, beta1=0.5, beta2=0.9, n_critic=5,
                     gp_lambda=10.0, seed=0, device="cpu", checkpoint_every=1,
-                    max_rows_in_memory=10_000, lr_decay="none", ema_decay=0.0, bn_batches=50,
-                    symmetry="none", frame="world", best_of_many_weight=0.0,
+                    max_rows_in_memory=10_000, threads=2, lr_decay="none", ema_decay=0.0,
+                    bn_batches=50, symmetry="none", frame="world", best_of_many_weight=0.0,
                     nearest_label_weight=0.0, samples_per_image=8, init_from="")
 CENTRES = np.array([[0.15, 0.0, 0.10], [-0.15, 0.05, 0.15]])
 

@@ -12,8 +12,6 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -28,6 +26,7 @@ from graspwgan.core.errors import InputFileError
 from graspwgan.core.grasp import POS, QUAT, TYPE
 from graspwgan.core.params import DEPTH_SIDE, RankerConfig
 from graspwgan.core.rotations import quat_to_mat
+from graspwgan.core.threads import torch_threads
 
 RANKER_FORMAT = "graspwgan.ranker/1"
 GRASP_FEATURES = 3 + 9 + (TYPE.stop - TYPE.start)
@@ -79,22 +78,10 @@ def _tensors(depth: np.ndarray, grasps: np.ndarray, cfg: RankerConfig
     return torch.from_numpy(d), torch.from_numpy(grasp_features(grasps, cfg))
 
 
-@contextmanager
-def one_thread() -> Iterator[None]:
-    """Run torch on one thread. The ranker's batches are tiny; on a busy 2-core machine two
-    OpenMP threads contend and training measured 20x slower (41 s vs 2.2 s for the toy test)."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
-        yield
-    finally:
-        torch.set_num_threads(threads)
-
-
 def train_ranker(depth: np.ndarray, grasps: np.ndarray, labels: np.ndarray, cfg: RankerConfig,
                  on_epoch=None) -> tuple[RankerNet, list[float]]:
     """A ranker fitted to (depth (N, 1024), grasp (N, 11), success (N,)); per-epoch loss."""
-    with one_thread():
+    with torch_threads(1):
         return _train(depth, grasps, labels, cfg, on_epoch)
 
 
@@ -146,7 +133,7 @@ def predict(net: RankerNet, depth: np.ndarray, grasps: np.ndarray) -> np.ndarray
     if depth.size == DEPTH_SIDE * DEPTH_SIDE:
         depth = np.broadcast_to(depth.reshape(1, -1), (len(grasps), depth.size))
     d, g = _tensors(depth, grasps, net.cfg)
-    with one_thread(), torch.inference_mode():
+    with torch_threads(1), torch.inference_mode():
         return torch.sigmoid(net.eval()(d, g)).numpy().astype(np.float64)
 
 

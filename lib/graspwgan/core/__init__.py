@@ -27,12 +27,13 @@ __getattr__, __dir__, __all__ = attach(__name__, {
         "rot_z", "rotate_vec",
     ],
     "atomic": [
-        "atomic_dir", "atomic_file", "read_parquet", "read_torch", "write_json", "write_parquet",
-        "write_text",
+        "atomic_dir", "atomic_file", "output_set", "read_parquet", "read_torch", "write_json",
+        "write_parquet", "write_text",
         "write_torch",
     ],
     "progress": ["console", "summary", "track"],
     "lifetime": ["die_with_parent", "exit_on_sigterm"],
     "outputs": ["check_stage_outputs", "dvc_stages", "output_paths"],
     "runner": ["run_app"],
+    "threads": ["torch_threads"],
 })

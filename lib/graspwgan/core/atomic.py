@@ -2,6 +2,8 @@
 
 Everything is written to a temporary sibling first and renamed into place on success, so an
 interrupted stage never leaves a half-written output for DVC or the next stage to trust.
+Inside `output_set()` the renames wait for the end of the block and happen together: a stage
+that fails half-way through writing its outputs leaves none of the new ones beside old ones.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from graspwgan.core.errors import InputFileError
+from graspwgan.core.errors import GraspwganError, InputFileError
 
 
 def _umask() -> int:
@@ -25,9 +27,57 @@ def _umask() -> int:
     return mask
 
 
+_OPEN_SETS: list[list[tuple[Path, Path]]] = []  # the moves (temporary, final) of each set
+
+
 @contextmanager
-def atomic_file(path: str | Path) -> Iterator[Path]:
-    """Yield a temporary path beside `path`; rename it to `path` if the block succeeds."""
+def output_set() -> Iterator[None]:
+    """Outputs written in the block land together at its end, or none if it fails.
+
+    Files and folders written through this module inside the block stay at their temporary
+    paths until the block succeeds; then all are moved into place, in the order they were
+    finished. On an exception every temporary is removed and no old output is touched."""
+    moves: list[tuple[Path, Path]] = []
+    _OPEN_SETS.append(moves)
+    try:
+        yield
+    except BaseException:
+        for tmp, _ in moves:
+            _remove(tmp)
+        raise
+    finally:
+        _OPEN_SETS.pop()
+    blocked = [final for tmp, final in moves if final.is_dir() and not tmp.is_dir()]
+    if blocked:
+        for tmp, _ in moves:
+            _remove(tmp)
+        raise GraspwganError(f"output {blocked[0]} is a folder where a file must go; no output "
+                             "was replaced")
+    for tmp, final in moves:
+        _finish(tmp, final)
+
+
+def _finish(tmp: Path, final: Path, now: bool = False) -> None:
+    """Move a finished temporary into place, now or at the end of the open output set."""
+    if _OPEN_SETS and not now:
+        _OPEN_SETS[-1].append((tmp, final))
+        return
+    if tmp.is_dir() and final.exists():
+        shutil.rmtree(final)
+    os.replace(tmp, final)
+
+
+def _remove(tmp: Path) -> None:
+    if tmp.is_dir():
+        shutil.rmtree(tmp)
+    else:
+        tmp.unlink(missing_ok=True)
+
+
+@contextmanager
+def atomic_file(path: str | Path, now: bool = False) -> Iterator[Path]:
+    """Yield a temporary path beside `path`; it becomes `path` if the block succeeds (`now`:
+    at once, even inside an output set: checkpoints and caches, which must survive a crash)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
@@ -36,9 +86,10 @@ def atomic_file(path: str | Path) -> Iterator[Path]:
     try:
         yield tmp_path
         os.chmod(tmp_path, 0o666 & ~_umask())  # mkstemp makes 0600; outputs are shared files
-        os.replace(tmp_path, path)
-    finally:
+    except BaseException:
         tmp_path.unlink(missing_ok=True)
+        raise
+    _finish(tmp_path, path, now)
 
 
 @contextmanager
@@ -50,12 +101,10 @@ def atomic_dir(path: str | Path) -> Iterator[Path]:
     try:
         yield tmp
         os.chmod(tmp, 0o777 & ~_umask())
-        if path.exists():
-            shutil.rmtree(path)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            shutil.rmtree(tmp)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    _finish(tmp, path)
 
 
 def write_parquet(df: pd.DataFrame, path: str | Path) -> None:
@@ -70,7 +119,7 @@ def write_text(text: str, path: str | Path) -> None:
         tmp.write_text(text)
 
 
-def write_torch(payload: object, path: str | Path) -> None:
+def write_torch(payload: object, path: str | Path, now: bool = False) -> None:
     """`torch.save` atomically, with the same bytes for the same payload.
 
     Saved straight to the temporary file, torch names the archive inside after that file's
@@ -83,7 +132,7 @@ def write_torch(payload: object, path: str | Path) -> None:
 
     buffer = io.BytesIO()
     torch.save(payload, buffer)
-    with atomic_file(path) as tmp:
+    with atomic_file(path, now) as tmp:
         tmp.write_bytes(buffer.getvalue())
 
 

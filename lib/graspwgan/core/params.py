@@ -343,6 +343,7 @@ class TrainConfig:
     device: Literal["auto", "cpu", "cuda"]
     checkpoint_every: int = field(metadata=bounded(ge=1))
     max_rows_in_memory: int = field(metadata=bounded(ge=1))
+    threads: int = field(metadata=bounded(ge=1))  # torch CPU threads: results depend on it
     lr_decay: Literal["none", "linear"]
     ema_decay: float = field(metadata=bounded(ge=0, lt=1))
     bn_batches: int = field(metadata=bounded(ge=1))  # EMA export: BN re-estimate

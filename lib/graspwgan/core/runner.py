@@ -18,6 +18,7 @@ import typer
 
 from graspwgan.core.errors import GraspwganError, exit_code
 from graspwgan.core.lifetime import die_with_parent, exit_on_sigterm
+from graspwgan.core.atomic import output_set
 from graspwgan.core.outputs import RECOVERY_HINT, check_stage_outputs
 
 DEBUG_ENV = "GRASPWGAN_DEBUG"
@@ -35,7 +36,8 @@ def run_app(app: typer.Typer, argv: list[str] | None = None) -> None:
         if stage:
             die_with_parent()
             check_stage_outputs(stage)
-        app(args)
+        with output_set():  # a command's outputs land together, or none of them
+            _run(app, args)
     except KNOWN_ERRORS as exc:
         if debug:
             raise
@@ -44,3 +46,12 @@ def run_app(app: typer.Typer, argv: list[str] | None = None) -> None:
             message += "; " + RECOVERY_HINT.format(stage=stage)
         sys.stderr.write(f"error: {message}\n")
         raise SystemExit(exit_code(exc)) from None
+
+
+def _run(app: typer.Typer, args: list[str]) -> None:
+    """`app(args)`, returning normally where click ends a successful command with exit 0."""
+    try:
+        app(args)
+    except SystemExit as exc:
+        if exc.code not in (0, None):
+            raise

@@ -49,6 +49,7 @@ import torch
 from graspwgan.core.atomic import read_torch, write_torch
 from graspwgan.core.errors import ConfigError, TrainingDivergedError
 from graspwgan.core.params import CameraConfig, ModelConfig, TrainConfig
+from graspwgan.core.threads import torch_threads
 from graspwgan.gan.batches import Batch, ShardDataset
 from graspwgan.gan.networks import (
     MODEL_FORMAT,
@@ -376,7 +377,7 @@ def save_checkpoint(state: TrainState, path: Path, key: dict[str, Any]) -> None:
         "opt_g": state.opt_g.state_dict(), "opt_c": state.opt_c.state_dict(),
         "noise": state.noise.get_state(), "torch_rng": torch.get_rng_state(),
     }
-    write_torch(payload, path)
+    write_torch(payload, path, now=True)  # a resumable state, also inside an output set
 
 
 def stash_path(path: Path, key: dict[str, Any]) -> Path:
@@ -500,15 +501,25 @@ def train(data: ShardDataset, model_cfg: ModelConfig, train_cfg: TrainConfig,
           depth_range: DepthRange, out_dir: str | Path, *, camera: CameraConfig | None = None,
           live_dir: str | Path | None = None, init_dir: str | Path | None = None,
           on_epoch: Callable[[int, dict[str, float]], None] | None = None) -> TrainResult:
-    """Train (or resume) and write `generator.pt`, `critic.pt` and `checkpoint.pt` in out_dir.
+    """Train (or resume) and write `generator.pt`, `critic.pt` and `checkpoint.pt` in out_dir,
+    with torch on `train_cfg.threads` threads.
 
     `data` must read headings with the generator's frame (`ShardDataset(frame=...)`).
     `init_dir`: start from the networks saved there (`train.<dataset>.init_from`).
     """
+    with torch_threads(train_cfg.threads):
+        return _train(data, model_cfg, train_cfg, depth_range, Path(out_dir), camera,
+                      live_dir, init_dir, on_epoch)
+
+
+def _train(data: ShardDataset, model_cfg: ModelConfig, train_cfg: TrainConfig,
+           depth_range: DepthRange, out_dir: Path, camera: CameraConfig | None,
+           live_dir: str | Path | None, init_dir: str | Path | None,
+           on_epoch: Callable[[int, dict[str, float]], None] | None) -> TrainResult:
     if model_cfg.frame not in ("world", train_cfg.frame):
         raise ConfigError(f"model.frame is {model_cfg.frame!r}: the frame is set per dataset, "
                           f"as train.<dataset>.frame (here {train_cfg.frame!r})")
-    out_dir, device = Path(out_dir), resolve_device(train_cfg.device)
+    device = resolve_device(train_cfg.device)
     state = build_state(model_cfg, train_cfg, depth_range, device, camera)
     if state.generator.frame.kind != "world" and data.frame != state.generator.frame:
         raise ValueError(f"train.frame is {train_cfg.frame!r} but the training data reads "

@@ -202,7 +202,7 @@ def _run_coacd(mesh: trimesh.Trimesh, cfg: DecompositionConfig, name: str) -> Co
 def _write_parts(parts: ConvexParts, path: Path) -> None:
     arrays = {f"v{i}": v for i, v in enumerate(parts.vertices)}
     arrays |= {f"f{i}": f for i, f in enumerate(parts.faces)}
-    with atomic_file(path) as tmp:
+    with atomic_file(path, now=True) as tmp:  # a cache: kept even if the stage fails later
         with open(tmp, "wb") as fh:
             np.savez(fh, fallback=np.array(parts.fallback), **arrays)
 

@@ -24,7 +24,7 @@ import pandas as pd
 
 from graspwgan.baselines.fitted_planner import fitted_plans
 from graspwgan.baselines.gpd import point_cloud
-from graspwgan.baselines.ranker import RankerNet, one_thread, predict
+from graspwgan.baselines.ranker import RankerNet, predict
 from graspwgan.core.params import (
     CameraConfig,
     EvaluateYcbConfig,
@@ -34,6 +34,7 @@ from graspwgan.core.params import (
     PlannerConfig,
 )
 from graspwgan.core.progress import track
+from graspwgan.core.threads import torch_threads
 from graspwgan.gan.sampling import sample_grasps, types_to_one_hot
 from graspwgan.reports.tables import markdown_grid, rate_cells, reason_counts
 from graspwgan.scene.depth import DepthRenderer
@@ -59,7 +60,7 @@ def scene_yaws(object_ids: list[str], cfg: EvaluateYcbConfig) -> list[tuple[str,
 
 def gan_top(generator, image: np.ndarray, n: int, seed: int) -> np.ndarray:
     """(n, 11) one-hot GAN grasps for one depth image."""
-    with one_thread():
+    with torch_threads(1):
         grasps = sample_grasps(generator, image[None], n_per_image=n, seed=seed)
     return types_to_one_hot(grasps)[0]
 
@@ -148,7 +149,7 @@ def time_methods(obj: MeshObject, generator, ranker: RankerNet, cfg: EvaluateYcb
         "rank": lambda: ranked_top(ranker, obj, 0.0, image, cfg.grasps, cam, gpd_cfg,
                                    np.random.default_rng(0)),
     }
-    with one_thread():
+    with torch_threads(1):
         t = {name: _median_time(fn, cfg.timing_repeats) for name, fn in steps.items()}
     out = {"gan_s": t["render"] + t["gan"], "sample_and_rank_s": t["render"] + t["rank"],
            "gan_given_images_s": t["gan"],
