@@ -16,9 +16,9 @@ import sys
 
 import typer
 
+from graspwgan.core.atomic import output_set
 from graspwgan.core.errors import GraspwganError, exit_code
 from graspwgan.core.lifetime import die_with_parent, exit_on_sigterm
-from graspwgan.core.atomic import output_set
 from graspwgan.core.outputs import RECOVERY_HINT, check_stage_outputs
 
 DEBUG_ENV = "GRASPWGAN_DEBUG"
