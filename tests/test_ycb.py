@@ -10,8 +10,9 @@ import pytest
 import trimesh
 
 from graspwgan.core.config import load_section
+from graspwgan.core.errors import GraspwganError, MeshError
 from graspwgan.core.params import HandConfig, PrepYcbConfig, SimulationConfig
-from graspwgan.objects.meshes import MeshError, load_mesh
+from graspwgan.objects.meshes import load_mesh
 from graspwgan.objects.ycb import (
     assign_splits,
     list_sources,
@@ -99,8 +100,8 @@ def test_corrupt_file_is_named_and_skipped(cfg, tmp_path):
     layout.mkdir(parents=True)
     (layout / "textured.obj").write_bytes(b"v 1 2\nf 1 2 3 4 5\n")
     dcfg = dataclasses.replace(cfg, source="directory", root=str(tmp_path / "ycb"))
-    df, skipped = prep_ycb(dcfg, tmp_path / "meshes", progress=False)
-    assert len(df) == 0 and skipped[0][0] == "999_garbage" and "textured.obj" in skipped[0][1]
+    with pytest.raises(GraspwganError, match="none of the 1 objects.*999_garbage.*textured.obj"):
+        prep_ycb(dcfg, tmp_path / "meshes", progress=False)  # skipped, and nothing is left
     with pytest.raises(MeshError, match="999_garbage"):
         prep_ycb(dataclasses.replace(dcfg, on_error="stop"), tmp_path / "m2", progress=False)
 

@@ -45,9 +45,6 @@ class CameraConfig:
             raise ConfigError(f"camera.near ({self.near}) must be below camera.far ({self.far})")
         if np.allclose(self.pos, self.lookat):
             raise ConfigError("camera.pos and camera.lookat coincide")
-        if (self.width, self.height) != (DEPTH_SIDE, DEPTH_SIDE):
-            raise ConfigError(f"camera.width, camera.height: {self.width}x{self.height}, but the "
-                              f"networks take {DEPTH_SIDE}x{DEPTH_SIDE} depth images")
 
 
 @dataclass(frozen=True)
@@ -422,6 +419,10 @@ class Params:
     latent: LatentConfig
 
     def __post_init__(self) -> None:
+        cam = self.camera  # other cameras (the GPD sampler's cloud views) may have other sizes
+        if (cam.width, cam.height) != (DEPTH_SIDE, DEPTH_SIDE):
+            raise ConfigError(f"camera.width, camera.height: {cam.width}x{cam.height}, but the "
+                              f"networks take {DEPTH_SIDE}x{DEPTH_SIDE} depth images")
         for section in ("augment", "train"):
             keys = set(getattr(self, section))
             if keys != set(DATASETS):
