@@ -8,6 +8,7 @@ folder, so the assertions are on what a person sees: stderr, the exit code, the 
 from __future__ import annotations
 
 import dataclasses
+import json
 import os
 import subprocess
 import sys
@@ -166,6 +167,12 @@ def test_sample_takes_a_good_depth_image(tmp_path, generator_dir):
     proc = run(tmp_path, "-m", "graspwgan.cli", "sample", "--model", str(generator_dir),
                "--depth", str(tmp_path / "depth.npy"), "-n", "2")
     assert proc.returncode == 0 and proc.stdout.strip().startswith("[")
+    first = json.loads(proc.stdout)[0]  # one-hot by default: it chains into `simulate`
+    grasp = ",".join(str(first[k]) for k in ("px", "py", "pz", "qw", "qx", "qy", "qz",
+                                            "t0", "t1", "t2", "t3"))
+    (tmp_path / "params.yaml").write_text(PARAMS.read_text())
+    trial = run(tmp_path, "-m", "graspwgan.cli", "simulate", "--grasp", grasp)
+    assert trial.returncode == 0 and "success" in json.loads(trial.stdout)
 
 
 def test_malformed_grasp_is_a_usage_error(tmp_path):

@@ -7,13 +7,44 @@ imports what it needs inside its body: the library pulls in MuJoCo and torch, an
 
 from __future__ import annotations
 
+import sys
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
 app = typer.Typer(help="graspwgan utilities. Pipeline stages run through `dvc repro`.",
-                  no_args_is_help=True, add_completion=False)
+                  no_args_is_help=True, add_completion=False,
+                  context_settings={"help_option_names": ["-h", "--help"]})
+
+
+class Shape(StrEnum):
+    """The primitive shapes (validated by the parser, before any heavy import)."""
+
+    box = "box"
+    cylinder = "cylinder"
+    sphere = "sphere"
+
+
+class Format(StrEnum):
+    json = "json"
+    csv = "csv"
+
+
+def _version(value: bool) -> None:
+    if value:
+        from graspwgan import __version__
+
+        typer.echo(__version__)
+        raise typer.Exit()
+
+
+@app.callback()
+def main_options(version: Annotated[bool, typer.Option(
+        "--version", callback=_version, is_eager=True, help="Print the version and exit.")]
+        = False) -> None:
+    """graspwgan utilities. Pipeline stages run through `dvc repro`."""
 
 
 @app.command("exp-args")
@@ -28,7 +59,7 @@ def exp_args_command(profile: str, base: str = "params.yaml") -> None:
 
 @app.command()
 def simulate(
-    shape: Annotated[str, typer.Option(help="box, cylinder or sphere")] = "box",
+    shape: Annotated[Shape, typer.Option(help="the primitive")] = Shape.box,
     size: Annotated[tuple[float, float, float], typer.Option(
         help="full extent x y z in metres (cylinder/sphere: diameter diameter height)")] = (
         0.06, 0.06, 0.08),
@@ -58,10 +89,8 @@ def simulate(
     prim = p.prep_primitives
     sx, sy, sz = size
     volume = {"box": sx * sy * sz, "cylinder": np.pi * sx * sx / 4 * sz,
-              "sphere": np.pi * sx ** 3 / 6}.get(shape)
-    if volume is None:
-        raise typer.BadParameter(f"unknown shape {shape!r}", param_hint="--shape")
-    obj = PrimitiveObject("cli", shape, (sx, sy, sz), prim.density * volume, prim.friction)
+              "sphere": np.pi * sx ** 3 / 6}[shape.value]
+    obj = PrimitiveObject("cli", shape.value, (sx, sy, sz), prim.density * volume, prim.friction)
     if (grasp is None) == (planner_rank is None):
         raise typer.BadParameter("give exactly one of --grasp and --planner-rank")
     if grasp is not None:
@@ -84,21 +113,24 @@ def simulate(
 
         g = rotate_grasps_about_z(g, yaw)[0]
     out = run_trial(obj, g, hand_cfg, sim_cfg, yaw)
-    result = {"object": {"shape": shape, "size": list(size), "mass": obj.mass},
+    result = {"object": {"shape": shape.value, "size": list(size), "mass": obj.mass},
               "grasp": np.round(g, 6).tolist(), **out.as_dict()}
     if render is not None:
+        from graspwgan.core.errors import RenderUnavailableError
         from graspwgan.reports.render import render_trial
 
-        result["pictures"] = [str(p) for p in render_trial(obj, g, hand_cfg, sim_cfg, render, yaw)]
+        try:
+            result["pictures"] = [str(f) for f in render_trial(obj, g, hand_cfg, sim_cfg,
+                                                               render, yaw)]
+        except RenderUnavailableError as exc:  # the trial's outcome still stands
+            sys.stderr.write(f"warning: no pictures: {exc}\n")
     typer.echo(json.dumps(result, indent=2))
 
 
 @app.command()
 def version() -> None:
-    """Print the package version."""
-    from graspwgan import __version__
-
-    typer.echo(__version__)
+    """Print the package version (as `graspwgan --version`)."""
+    _version(True)
 
 
 @app.command()
@@ -106,8 +138,12 @@ def sample(
     model: Annotated[Path, typer.Option(help="Model dir (with generator.pt) or the .pt file.")],
     depth: Annotated[Path, typer.Option(help=".npy depth image(s), metres: (32,32), (B,32,32).")],
     n: Annotated[int, typer.Option("-n", "--n", help="Grasps per image.")] = 5,
-    format: Annotated[str, typer.Option(help="json or csv.")] = "json",
-    seed: Annotated[int, typer.Option(help="Seed of the latents z ~ U[-1,1]^latent_dim.")] = 0,
+    format: Annotated[Format, typer.Option(help="Output format.")] = Format.json,
+    seed: Annotated[int, typer.Option(min=0, help="Seed of the latents z ~ U[-1,1]^latent_dim.")]
+        = 0,
+    soft: Annotated[bool, typer.Option(help="Print the type softmax instead of a one-hot type "
+                                            "(one-hot grasps go straight into `simulate`).")]
+        = False,
 ) -> None:
     """Print grasps sampled from a trained generator for the given depth image(s)."""
     from graspwgan.gan.sampling import (
@@ -115,13 +151,14 @@ def sample(
         load_depth_file,
         load_generator,
         sample_grasps,
+        types_to_one_hot,
     )
 
-    if format not in ("json", "csv"):
-        raise typer.BadParameter(f"--format must be json or csv, got {format!r}")
     generator, _ = load_generator(model)
     images = load_depth_file(depth, generator.depth_range)
-    typer.echo(format_grasps(sample_grasps(generator, images, n, seed=seed), format), nl=False)
+    grasps = sample_grasps(generator, images, n, seed=seed)
+    typer.echo(format_grasps(grasps if soft else types_to_one_hot(grasps), format.value),
+               nl=False)
 
 
 def main() -> None:
