@@ -15,16 +15,7 @@ from pathlib import Path
 
 import typer
 
-from graspwgan.core.config import load_section
-from graspwgan.core.params import (
-    CameraConfig,
-    EvaluateConfig,
-    FitConfig,
-    HandConfig,
-    PlannerConfig,
-    PrimitivesConfig,
-    SimulationConfig,
-)
+from graspwgan.core.params import Params
 from graspwgan.gan.sampling import load_generator
 from graspwgan.objects.primitives import objects_from_table, sample_primitives
 from graspwgan.reports.table1 import evaluate_primitives
@@ -33,18 +24,15 @@ PARAMS = Path(__file__).resolve().parents[1] / "params.yaml"
 
 
 def main(objects: int = 3000, workers: int = 2) -> None:
-    prim = load_section(PARAMS, "prep_primitives", PrimitivesConfig)
+    params = Params.load(PARAMS)
+    prim = params.prep_primitives
     table = sample_primitives(dataclasses.replace(prim, n_train=1, n_test_per_shape=objects // 3))
     test = objects_from_table(table[table.split == "test"])
-    sim = dataclasses.replace(load_section(PARAMS, "simulation", SimulationConfig),
-                              workers=workers)
+    params = dataclasses.replace(
+        params, simulation=dataclasses.replace(params.simulation, workers=workers))
     generator, _ = load_generator("models/primitives")
     start = time.perf_counter()
-    records, _ = evaluate_primitives(
-        test, generator, load_section(PARAMS, "evaluate_primitives", EvaluateConfig),
-        load_section(PARAMS, "camera", CameraConfig), load_section(PARAMS, "fitting", FitConfig),
-        load_section(PARAMS, "planner", PlannerConfig), sim,
-        load_section(PARAMS, "hand", HandConfig), progress=False)
+    records, _ = evaluate_primitives(test, generator, params, progress=False)
     total = time.perf_counter() - start
     print(f"evaluate_primitives: {len(test)} objects x 3 methods = {len(records)} trials on "
           f"{workers} workers in {total:.0f} s ({len(records) / total:.1f} trials/s overall)")
