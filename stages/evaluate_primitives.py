@@ -6,9 +6,7 @@ import numpy as np
 import typer
 
 from graspwgan.core.atomic import write_json, write_parquet, write_text
-from graspwgan.core.params import (
-    Params,
-)
+from graspwgan.core.params import Params
 from graspwgan.core.progress import summary
 from graspwgan.core.runner import run_app
 from graspwgan.gan.sampling import load_generator
