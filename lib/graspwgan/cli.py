@@ -14,8 +14,7 @@ from typing import Annotated
 
 import typer
 
-app = typer.Typer(help="graspwgan utilities. Pipeline stages run through `dvc repro`.",
-                  no_args_is_help=True, add_completion=False,
+app = typer.Typer(no_args_is_help=True, add_completion=False,  # help: main_options' docstring
                   context_settings={"help_option_names": ["-h", "--help"]})
 
 
