@@ -11,6 +11,14 @@ simulation:
   motion: linear
   hold_time: 0.4
   disturbance: false
+planner:               # the planner of that time: top and side power wraps placed as then, power last
+  power_top: true
+  power_side_center: [-0.02, 0.06]
+  power_side_gap: 0.035
+  power_side_depth_max: 1.0
+  width_max: [0.06, 0.08, 0.09, 0.12]
+  width_pref: [0.03, 0.05, 0.07, 0.08]
+  type_prior: [0.1, 0.3, 0.2, -0.3]
 prep_primitives:
   density: 400.0
 prep_ycb:

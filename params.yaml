@@ -72,7 +72,7 @@ model:                 # generator and critic (graspwgan.gan.networks), after th
     - [0.041, -0.072, 0.117]  # two_finger_precision
     - [0.039, -0.077, 0.123]  # three_finger_precision
     - [0.034, -0.081, 0.127]  # all_finger_precision
-    - [0.010, -0.084, 0.060]  # power
+    - [-0.040, -0.047, 0.060]  # power (side wraps: the object axis, palm x up)
   frame_table_margin: 0.004  # m; train.<dataset>.frame footprint: points below this are the table
   position_center: [0.0, 0.0, 0.08]  # m; network position = (grasp point - center) / half_extent
   position_half_extent: [0.15, 0.15, 0.15]  # m; generator position = tanh(.) in these units
@@ -87,17 +87,22 @@ planner:               # hand-engineered planner (graspwgan.baselines.planner); 
   palm_gap: 0.012                # min palm-to-top gap for precision grasps
   round_pinch_above: 0.3         # spheres: drop pinches landing above the equator by > this x radius
   min_palm_height: 0.07          # palm above table: keeps closing tips out of the table
+  power_top: false               # top power wraps: on a table the fingers curl into a fist beside
+                                 # the object (9 of 84 held, docs/simulation.md); side wraps only
   power_top_center: [0.01, 0.06] # palm x, z of the object centre in a top power grasp
   power_top_gap: 0.02            # palm origin to object top (palm surface is at y = -0.011)
-  power_side_center: [-0.02, 0.06]  # palm x (up), z of the object axis in a side power grasp
-  power_side_gap: 0.035          # palm origin to object surface (clears the opposed thumb)
+  power_side_center: [-0.04, 0.06]  # palm x (up), z of the object axis in a side power grasp:
+                                 # where the curled fingers close round it (swept, docs/simulation.md)
+  power_side_gap: 0.02           # palm origin to object surface (palm surface at y = -0.011)
+  power_side_depth_max: 0.07     # m; deeper along the approach and the fingers cannot reach round
   side_min_height: 0.07          # shorter objects: no side grasps (forearm hits the table)
   side_height_fraction: 0.5      # side grasp height as a fraction of object height
   width_min: [0.0, 0.015, 0.03, 0.04]   # m, grip width per type (type order as grasp.GRASP_TYPES)
-  width_max: [0.06, 0.08, 0.09, 0.12]
-  width_pref: [0.03, 0.05, 0.07, 0.08]
+  width_max: [0.06, 0.08, 0.09, 0.07]   # power: wider wraps slip or miss (cylinders of 6.5-9.5 cm)
+  width_pref: [0.03, 0.05, 0.07, 0.055]
   width_scale: 0.05
-  type_prior: [0.1, 0.3, 0.2, -0.3]  # precision pinches lift most reliably here; power last
+  type_prior: [0.1, 0.3, 0.2, 0.5]   # side power wraps hold most reliably under the firm judge
+                                     # (18 of 19 as the top grasp, docs/simulation.md), then pinches
   top_prior: 0.1
   side_prior: 0.0
 

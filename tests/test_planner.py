@@ -48,15 +48,23 @@ def test_ranked_by_score(cfg, objects):
         assert scores == sorted(scores, reverse=True)
 
 
-def test_nearly_every_object_gets_a_grasp(cfg, objects):
-    assert sum(len(plan_grasps(o, cfg, TOP_K)) > 0 for o in objects) >= 0.9 * len(objects)
+def test_every_object_that_fits_a_grip_gets_a_grasp_and_no_other(cfg):
+    """The planner declines objects wider than its widest grip in both horizontal directions
+    instead of proposing a top wrap that curls into a fist beside them."""
+    objects = objects_from_table(sample_primitives(
+        load_section(PARAMS, "prep_primitives", PrimitivesConfig)))[:300]
+    fits = [min(o.size[:2]) <= max(cfg.width_max) for o in objects]
+    planned = [len(plan_grasps(o, cfg, TOP_K)) > 0 for o in objects]
+    assert 0.7 * len(objects) < sum(fits) < len(objects)  # both cases are exercised
+    assert planned == fits
 
 
-def test_large_ball_gets_power_small_box_precision(cfg):
+def test_bottle_gets_a_side_power_wrap_small_box_precision(cfg):
     from graspwgan.scene.spec import PrimitiveObject
 
-    ball = PrimitiveObject("b", "sphere", (0.1,) * 3, 0.2, 1.0)
-    assert GRASP_TYPES[grasp_type_index(plan_grasps(ball, cfg, TOP_K)[0])] == "power"
+    bottle = PrimitiveObject("c", "cylinder", (0.06, 0.06, 0.16), 0.27, 1.0)
+    best = candidate_grasps(bottle, cfg)[0]
+    assert best.label.startswith("power:side"), best.label
     small = PrimitiveObject("s", "box", (0.03, 0.04, 0.05), 0.02, 1.0)
     assert GRASP_TYPES[grasp_type_index(plan_grasps(small, cfg, TOP_K)[0])] != "power"
 

@@ -12,9 +12,13 @@ the best K. Candidates:
   z axis, varying with the aperture), and the candidate puts that midpoint, at aperture
   w + `pinch_pad`, on the object. Boxes: along x and along y, each from both sides; round
   shapes: four headings (symmetric copies that differ only in the hand's heading).
-- top power: palm pressed on the object's top, fingers curling over the far side.
-- side power (objects taller than `side_min_height`): palm facing the object horizontally,
-  thumb up, fingers wrapping around its vertical axis, from the four horizontal directions.
+- top power (only with `power_top`): palm pressed on the object's top, fingers curling over
+  the far side. Off by default: on a table the fingers cannot get under the object and curl
+  into a fist beside it (9 of 84 held under the firm judge; docs/simulation.md).
+- side power (boxes and cylinders taller than `side_min_height`, at most
+  `power_side_depth_max` deep along the approach; a ball rolls out of a side wrap): palm
+  facing the object horizontally, thumb up, fingers wrapping around its vertical axis, from
+  the four horizontal directions.
 
 Ranking heuristic (higher is better), explicit so a reader can predict the order:
 
@@ -137,6 +141,10 @@ def _precision(obj: PrimitiveObject, cfg: PlannerConfig) -> Raw:
 
 
 def _power(obj: PrimitiveObject, cfg: PlannerConfig) -> Raw:
+    return (_top_power(obj, cfg) if cfg.power_top else []) + _side_power(obj, cfg)
+
+
+def _top_power(obj: PrimitiveObject, cfg: PlannerConfig) -> Raw:
     out = []
     h = obj.size[2]
     power = GRASP_TYPES.index("power")
@@ -149,12 +157,22 @@ def _power(obj: PrimitiveObject, cfg: PlannerConfig) -> Raw:
         pos = _place(rot, target, np.array([cx, -(cfg.power_top_gap + half), cz]))
         out.append((make_grasp(pos, mat_to_quat(rot), power), power,
                     f"top-power-{np.rad2deg(alpha):.0f}", _extent(obj, alpha)))
-    if h < cfg.side_min_height:
-        return out
+    return out
+
+
+def _side_power(obj: PrimitiveObject, cfg: PlannerConfig) -> Raw:
+    out: Raw = []
+    h = obj.size[2]
+    if h < cfg.side_min_height or obj.shape == "sphere":
+        return out  # too short for the forearm to clear the table; a ball rolls out of a wrap
+    power = GRASP_TYPES.index("power")
     sx, sz = cfg.power_side_center
     for alpha in HEADINGS:
+        depth = _extent(obj, alpha)
+        if depth > cfg.power_side_depth_max:
+            continue  # the curled fingers cannot reach round the far side
         rot = _side_rotation(alpha)
-        radius = _extent(obj, alpha) / 2
+        radius = depth / 2
         target = np.array([0.0, 0.0, cfg.side_height_fraction * h])
         pos = _place(rot, target, np.array([sx, -(cfg.power_side_gap + radius), sz]))
         out.append((make_grasp(pos, mat_to_quat(rot), power), power,

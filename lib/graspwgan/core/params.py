@@ -144,10 +144,12 @@ class PlannerConfig:
     palm_gap: float = field(metadata=bounded(ge=0))
     round_pinch_above: float = field(metadata=bounded(ge=0, le=1))
     min_palm_height: float = field(metadata=bounded(ge=0))
+    power_top: bool  # propose top power wraps at all
     power_top_center: tuple[float, ...] = field(metadata=bounded(length=2))
     power_top_gap: float = field(metadata=bounded(ge=0))
     power_side_center: tuple[float, ...] = field(metadata=bounded(length=2))
     power_side_gap: float = field(metadata=bounded(ge=0))
+    power_side_depth_max: float = field(metadata=bounded(gt=0))  # object extent along approach
     side_min_height: float = field(metadata=bounded(gt=0))
     side_height_fraction: float = field(metadata=bounded(gt=0, lt=1))
     width_min: tuple[float, ...] = field(metadata=bounded(ge=0, length=4))
