@@ -181,6 +181,37 @@ def test_malformed_grasp_is_a_usage_error(tmp_path):
     assert proc.returncode == 2 and "11 values" in proc.stderr
 
 
+NON_FINITE_OPTIONS = [
+    (["simulate", "--size", "nan", "0.05", "0.05", "--planner-rank", "0"], "--size"),
+    (["simulate", "--yaw", "inf", "--planner-rank", "0"], "--yaw"),
+    (["grasp", "--depth", "d.npy", "--intrinsics", "300,300,nan,120",
+      "--camera-pose", "0,0,1,1,0,0,0"], "--intrinsics"),
+    (["grasp", "--depth", "d.npy", "--intrinsics", "300,300,160,120",
+      "--camera-pose", "0,0,inf,1,0,0,0"], "--camera-pose"),
+    (["grasp", "--mesh", "m.stl", "--scale", "inf"], "--scale"),
+]
+
+
+@pytest.mark.parametrize(("args", "option"), NON_FINITE_OPTIONS,
+                         ids=[a[1] for a in NON_FINITE_OPTIONS])
+def test_non_finite_command_line_numbers_are_refused_naming_the_option(tmp_path, args, option):
+    proc = run(tmp_path, "-m", "graspwgan.cli", *args)
+    assert proc.returncode == 2 and option in proc.stderr and "finite" in proc.stderr
+    assert list(tmp_path.iterdir()) == []  # refused before anything was read or written
+
+
+def test_a_cloud_without_a_usable_point_is_refused(tmp_path):
+    from graspwgan.api.views import cloud_to_image, load_cloud
+    from graspwgan.core.errors import UsageError
+
+    np.save(tmp_path / "nan.npy", np.full((50, 3), np.nan))
+    with pytest.raises(UsageError, match="nan.npy: no point with three finite coordinates"):
+        load_cloud(tmp_path / "nan.npy")
+    behind = np.tile([0.0, 0.0, -5.0], (50, 1))  # 5 m under the table: outside the view
+    with pytest.raises(UsageError, match="none of the cloud's 50 finite points is in the"):
+        cloud_to_image(behind, Params.load(PARAMS).camera, require_view=True)
+
+
 # -- files: damaged inputs are named, never half-used --------------------------------------
 
 def test_truncated_obj_is_refused(tmp_path):

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import subprocess
+import sys
+import textwrap
 
 import numpy as np
 import pytest
@@ -210,6 +213,30 @@ def test_one_and_two_workers_identical_and_crash_retried(cfgs, tmp_path, monkeyp
     assert (tmp_path / "crashed").exists()  # a worker really died and its chunk was rerun
     assert one.equals(two)
     assert list(one["trial"]) == list(range(len(objs)))
+
+
+def test_a_pool_that_cannot_start_is_an_error_not_failed_trials(tmp_path):
+    """A script without a main guard under spawn: every worker dies at start-up. That must
+    stop the run with one line naming the cause, not record every trial as a failure."""
+    script = tmp_path / "unguarded.py"
+    script.write_text(textwrap.dedent(f"""
+        import dataclasses
+        from graspwgan.core.params import Params
+        from graspwgan.scene.spec import PrimitiveObject
+        from graspwgan.sim.engine import evaluate_trials
+        p = Params.load({str(PARAMS)!r})
+        box = PrimitiveObject("b", "box", (0.05, 0.05, 0.05), 0.1, 1.0)
+        sim = dataclasses.replace(p.simulation, chunk_size=1, max_retries=1)
+        evaluate_trials([box, box], [[0, 0, 0.2, 1, 0, 0, 0, 1, 0, 0, 0]] * 2, None, sim,
+                        p.hand, workers=2)
+        print("RECORDED")
+    """))
+    proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                          timeout=300, cwd=tmp_path)
+    assert proc.returncode != 0 and "RECORDED" not in proc.stdout
+    assert "WorkerPoolError" in proc.stderr
+    assert "finished no trial in 2 attempts" in proc.stderr
+    assert "__main__" in proc.stderr.splitlines()[-1]
 
 
 def test_cli_simulate_prints_outcome():

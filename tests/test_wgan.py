@@ -335,6 +335,13 @@ def test_init_from_starts_from_the_saved_networks_and_refuses_another_network(
     with pytest.raises(FileNotFoundError, match="nowhere"):
         train(dataset(toy_dir, cfg), MODEL, cfg, DEPTH, tmp_path / "third",
               init_dir=tmp_path / "nowhere")
+    from graspwgan.core.errors import InputFileError
+
+    payload["state_dict"][name] *= float("nan")
+    torch.save(payload, path)
+    with pytest.raises(InputFileError, match=r"critic.pt: .* is not finite: not a usable start"):
+        load_init(build_state(MODEL, cfg, DEPTH, torch.device("cpu")), tmp_path / "first",
+                  DEPTH, None)
 
 
 def test_rerun_on_a_complete_checkpoint_writes_the_same_bytes(toy_dir: Path,

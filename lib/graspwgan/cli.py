@@ -7,6 +7,7 @@ imports what it needs inside its body: the library pulls in MuJoCo and torch, an
 
 from __future__ import annotations
 
+import math
 import sys
 from enum import StrEnum
 from pathlib import Path
@@ -118,6 +119,10 @@ def simulate(
     """Run one grasp trial on one primitive and print its outcome as JSON."""
     import json
     import os
+
+    for extent in size:
+        _finite(extent, "--size", positive=True)
+    _finite(yaw, "--yaw")
 
     width, height = _picture_size(render_size, "--render-size")
     if render is not None:
@@ -244,10 +249,17 @@ def _floats(text: str | None, count: int, hint: str) -> tuple[float, ...] | None
         values = tuple(float(v) for v in text.split(","))
     except ValueError:
         values = ()
-    if len(values) != count:
-        raise typer.BadParameter(f"{text!r}: want {count} comma-separated numbers",
+    if len(values) != count or not all(math.isfinite(v) for v in values):
+        raise typer.BadParameter(f"{text!r}: want {count} comma-separated finite numbers",
                                  param_hint=hint)
     return values
+
+
+def _finite(value: float | None, hint: str, positive: bool = False) -> None:
+    """Refuse NaN and infinity (and, with `positive`, values <= 0) before any work."""
+    if value is not None and not (math.isfinite(value) and (value > 0 or not positive)):
+        want = "a finite number > 0" if positive else "a finite number"
+        raise typer.BadParameter(f"{value}: want {want}", param_hint=hint)
 
 
 def _grasp_image(grasper, depth: Path, intrinsics: tuple[float, ...],
@@ -305,6 +317,7 @@ def grasp(
                                  + (f" (got {', '.join(given)})" if given else ""))
     if mesh is None and (simulate or render is not None):
         raise typer.BadParameter("--simulate and --render need the object itself: --mesh")
+    _finite(scale, "--scale", positive=True)
     pose = _floats(camera_pose, 7, "--camera-pose")
     focal = _floats(intrinsics, 4, "--intrinsics")
     if depth is not None and (focal is None or pose is None):

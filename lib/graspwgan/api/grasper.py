@@ -142,7 +142,7 @@ class Grasper:
 
     def image_from_cloud(self, points: np.ndarray) -> np.ndarray:
         """World points (table top at z = 0) as the params camera's depth image."""
-        return cloud_to_image(points, self.params.camera)
+        return cloud_to_image(points, self.params.camera, require_view=True)
 
     def image_from_depth(self, depth: np.ndarray, intrinsics: tuple[float, float, float, float],
                          pose: tuple[float, ...], units: str = "m") -> np.ndarray:

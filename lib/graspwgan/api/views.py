@@ -36,8 +36,11 @@ def table_image(cam: CameraConfig) -> np.ndarray:
     return np.clip(np.minimum(t, cam.far), cam.near, cam.far).reshape(cam.height, cam.width)
 
 
-def cloud_to_image(points: np.ndarray, cam: CameraConfig) -> np.ndarray:
-    """World points (N, 3) → the params camera's depth image (H, W), float32 metres."""
+def cloud_to_image(points: np.ndarray, cam: CameraConfig, require_view: bool = False
+                   ) -> np.ndarray:
+    """World points (N, 3) → the params camera's depth image (H, W), float32 metres; pixels
+    with no point read the bare table. `require_view`: a UsageError when no point is in view
+    (a user's cloud in another frame or unit would otherwise give grasps on an empty table)."""
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     pts = pts[np.isfinite(pts).all(axis=1)]
     forward, right, up = camera_axes(cam)
@@ -51,6 +54,10 @@ def cloud_to_image(points: np.ndarray, cam: CameraConfig) -> np.ndarray:
     col = np.floor((u + 1) / 2 * cam.width).astype(np.int64)
     row = np.floor((1 - v) / 2 * cam.height).astype(np.int64)
     inside = (col >= 0) & (col < cam.width) & (row >= 0) & (row < cam.height)
+    if require_view and not inside.any():
+        raise UsageError(f"none of the cloud's {len(pts)} finite points is in the camera's "
+                         "view: give them in the table frame (table top z = 0, object near "
+                         "x = y = 0), in metres")
     pixel, dist = row[inside] * cam.width + col[inside], np.linalg.norm(rel, axis=1)[inside]
     nearest = np.full(cam.width * cam.height, np.inf)
     np.minimum.at(nearest, pixel, dist)
@@ -132,7 +139,9 @@ def load_cloud(path: str | Path) -> np.ndarray:
     if points.ndim != 2 or points.shape[1] != 3 or len(points) == 0:
         raise UsageError(f"--cloud {path}: shape {points.shape}; want (N, 3) points in metres")
     points = np.asarray(points, dtype=np.float64)
-    extent = float(np.nanmax(np.abs(points))) if np.isfinite(points).any() else 0.0
+    if not np.isfinite(points).all(axis=1).any():
+        raise UsageError(f"--cloud {path}: no point with three finite coordinates")
+    extent = float(np.nanmax(np.abs(points)))
     if extent > MAX_SENSOR_RANGE:
         raise UsageError(f"--cloud {path}: coordinates up to {extent:.4g}, beyond "
                          f"{MAX_SENSOR_RANGE} m: millimetres? divide by 1000")

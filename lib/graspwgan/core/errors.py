@@ -10,7 +10,7 @@ from __future__ import annotations
 
 __all__ = ["ConfigError", "GraspwganError", "InputFileError", "InvalidGraspError", "MeshError",
            "RenderUnavailableError", "ShardDataError", "TrainingDivergedError", "UsageError",
-           "exit_code"]
+           "WorkerPoolError", "exit_code"]
 
 
 class GraspwganError(Exception):
@@ -43,6 +43,11 @@ class InputFileError(GraspwganError, ValueError):
 
 class TrainingDivergedError(GraspwganError, RuntimeError):
     """A loss or a weight became non-finite; nothing of the run was saved after it."""
+
+
+class WorkerPoolError(GraspwganError, RuntimeError):
+    """The evaluation's worker processes could not run a single trial: no result means
+    anything, so none is recorded."""
 
 
 class RenderUnavailableError(GraspwganError, RuntimeError):

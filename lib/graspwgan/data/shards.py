@@ -74,7 +74,8 @@ def shard_name(index: int) -> str:
 def write_shards(rows: ShardRows, out_dir: str | Path, rows_per_shard: int) -> list[Path]:
     """Write `rows` as shards of `rows_per_shard` rows into `out_dir`, atomically as a whole."""
     if len(rows) == 0:
-        raise ValueError(f"no rows to write to {out_dir}")
+        raise ShardDataError(f"no rows to write to {out_dir}: the labels table is empty (no "
+                             "grasp passed the label stage)")
     out_dir = Path(out_dir)
     names = []
     with atomic_dir(out_dir) as tmp:

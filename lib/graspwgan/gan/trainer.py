@@ -47,7 +47,7 @@ from typing import Any
 import torch
 
 from graspwgan.core.atomic import read_torch, write_torch
-from graspwgan.core.errors import ConfigError, TrainingDivergedError
+from graspwgan.core.errors import ConfigError, InputFileError, TrainingDivergedError
 from graspwgan.core.params import CameraConfig, ModelConfig, TrainConfig
 from graspwgan.core.threads import torch_threads
 from graspwgan.gan.batches import Batch, ShardDataset
@@ -162,6 +162,10 @@ def load_init(state: TrainState, init_dir: Path, depth_range: DepthRange,
                               f"(differs in {', '.join(differs)}); model.frame is set by "
                               "train.<dataset>.frame")
         module.load_state_dict(payload["state_dict"])
+        try:
+            check_finite_weights(module, f"train.init_from {path}")
+        except TrainingDivergedError as exc:
+            raise InputFileError(f"{exc.args[0].split(';')[0]}: not a usable start") from None
     if state.ema is not None:
         state.ema.load_state_dict(state.generator.state_dict())
 

@@ -6,7 +6,10 @@ trial is a pure function of (object, grasp, yaw, configs), so the records are id
 and N workers; they are keyed and sorted by trial index. If a worker dies (segfault, OOM kill),
 the pool breaks: the finished chunks are kept, a fresh pool reruns only the unfinished ones, up
 to `simulation.max_retries` times per chunk, so no trial is lost or counted twice. A chunk that
-still cannot finish is recorded as `unstable` with the reason, never silently dropped. Workers
+still cannot finish is recorded as `worker_died` with the reason, never silently dropped; if no
+chunk ever finished, the pool itself is broken (a script without an `if __name__ ==
+"__main__":` guard under spawn, workers that cannot import graspwgan) and the run stops with a
+`WorkerPoolError` instead of recording every trial as a failure. Workers
 die with the process that started them (`graspwgan.core.lifetime`), and an interrupted run
 drops its queued chunks instead of waiting for them.
 """
@@ -23,6 +26,7 @@ from concurrent.futures.process import BrokenProcessPool
 import numpy as np
 import pandas as pd
 
+from graspwgan.core.errors import WorkerPoolError
 from graspwgan.core.lifetime import die_with_parent
 from graspwgan.core.params import HandConfig, SimulationConfig
 from graspwgan.core.progress import make_progress
@@ -59,8 +63,15 @@ def _chunks(tasks: list[Task], size: int) -> list[list[Task]]:
 
 
 def _died(chunk: list[Task], why: str) -> list[dict]:
-    return [_record(i, obj, g, failed("unstable", why))
+    return [_record(i, obj, g, failed("worker_died", why))
             for i, obj, g, _ in chunk]
+
+
+def _pool_never_ran(attempts: int) -> WorkerPoolError:
+    return WorkerPoolError(
+        f"the trial worker pool finished no trial in {attempts} attempts: a script that runs "
+        "trials needs an `if __name__ == '__main__':` guard (spawn start method), and the "
+        "workers must be able to import graspwgan")
 
 
 def _run_pool(chunks: list[list[Task]], hand_cfg: HandConfig, cfg: SimulationConfig,
@@ -89,6 +100,8 @@ def _run_pool(chunks: list[list[Task]], hand_cfg: HandConfig, cfg: SimulationCon
             pool.shutdown(wait=False, cancel_futures=True)
             raise
         pool.shutdown(wait=True)
+        if len(pending) == len(chunks) and max(attempts.values()) > cfg.max_retries:
+            raise _pool_never_ran(max(attempts.values()))
         for k in [k for k in pending if attempts[k] > cfg.max_retries]:
             records += _died(pending.pop(k), f"worker died {attempts[k]} times")
             advance(len(chunks[k]))

@@ -61,7 +61,7 @@ from graspwgan.sim.hand import (
 from graspwgan.sim.postures import postures
 
 REASONS = ("start_collision", "approach_collision", "not_lifted", "dropped", "slipped",
-           "not_opposed", "unstable", "invalid_grasp")
+           "not_opposed", "unstable", "invalid_grasp", "worker_died")
 PUSH_DIRECTIONS = (("+x", (1, 0, 0)), ("-x", (-1, 0, 0)), ("+y", (0, 1, 0)),
                    ("-y", (0, -1, 0)), ("+z", (0, 0, 1)), ("-z", (0, 0, -1)))
 
@@ -163,7 +163,7 @@ class Trial:
         self.step_time = 0.0
         self.grip = np.zeros(3)  # object position in the palm frame once the fingers closed
         self.palm_z0 = 0.0  # palm height when the lift starts
-        self.held: tuple[np.ndarray, np.ndarray] | None = None  # pose in palm at hold start
+        self.held = np.zeros(3)  # object position in the palm frame at the hold's start
         self.hold_slip = 0.0
         self.hold_track: list[np.ndarray] = []  # object in palm after each hold chunk
         self.stopped_early = False
@@ -228,7 +228,12 @@ class Trial:
         return {p for p, h in zip(self.ix.hand_parts, hit, strict=True) if h}
 
     def _hand_contact(self) -> bool:
-        return bool(self.touching_parts())
+        """Any hand geom touches the object (checked every chunk: no set of part names)."""
+        con = self.d.contact[: self.d.ncon]
+        obj = self.ix.object_geoms
+        other = np.where(np.isin(con.geom1, obj), con.geom2,
+                         np.where(np.isin(con.geom2, obj), con.geom1, -1))
+        return bool(np.isin(other, self.ix.hand_geoms).any())
 
     def _object_in_palm(self) -> tuple[np.ndarray, np.ndarray]:
         """Object position and orientation in the palm frame."""
@@ -322,7 +327,7 @@ class Trial:
                 return error
             if i + 1 == lift_chunks:
                 self._moment("lifted")
-                self.held = self._object_in_palm()
+                self.held = self._object_in_palm()[0]
             elif i + 1 > lift_chunks:
                 self._track_hold()
             if cfg.early_stop and self._decided_failure():
@@ -334,7 +339,7 @@ class Trial:
     def _track_hold(self) -> None:
         pos = self._object_in_palm()[0]
         self.hold_track.append(pos)
-        self.hold_slip = max(self.hold_slip, float(np.linalg.norm(pos - self.held[0])))
+        self.hold_slip = max(self.hold_slip, float(np.linalg.norm(pos - self.held)))
 
     def _final_speed(self) -> float:
         """Mean object speed relative to the palm over the last `final_speed_window`."""

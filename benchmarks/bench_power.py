@@ -1,0 +1,117 @@
+"""Where a power wrap holds: the planner's side-wrap placement swept, and bottles of 4.5-7 cm.
+
+1. Placement sweep: on `--objects` seeded test primitives, the planner's best side power wrap
+   of every box and cylinder (every depth and width, no limits), for each palm-frame
+   placement of the object axis (x, z) and palm gap in the grid; success under both
+   protocols, overall and within the params' size limits (wrap width <= width_max[power],
+   depth <= power_side_depth_max). The earlier placement is in the grid.
+2. Top wraps: the planner's best top power wrap of every test object, as `power_top: true`
+   would propose it, with the success by shape.
+3. Bottles: the params' side wrap on upright cylinders of 4.5-7 cm diameter, 10 and 14 cm
+   tall, under both protocols.
+
+    python benchmarks/bench_power.py [--objects 90] [--workers 2]
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import typer
+from bench_evaluate import seeded_test_primitives  # benchmarks/ is the script's path
+
+from graspwgan.baselines.planner import candidate_grasps
+from graspwgan.core.grasp import rotate_grasps_about_z
+from graspwgan.core.params import Params, PlannerConfig
+from graspwgan.reports.table1 import object_yaws
+from graspwgan.scene.spec import PrimitiveObject
+from graspwgan.sim.engine import evaluate_trials, simulate_table
+
+REPO = Path(__file__).resolve().parents[1]
+CENTERS = [(-0.02, 0.06), (-0.04, 0.05), (-0.04, 0.06), (-0.04, 0.07), (-0.05, 0.06),
+           (-0.03, 0.06)]
+GAPS = [0.02, 0.035]
+
+
+def _unlimited(cfg: PlannerConfig, **placement: object) -> PlannerConfig:
+    widths = tuple(cfg.width_max[:3]) + (1.0,)
+    return dataclasses.replace(cfg, power_side_depth_max=1.0, width_max=widths, **placement)
+
+
+def power_trials(params: Params, objects: list, planner: PlannerConfig, approach: str
+                 ) -> pd.DataFrame:
+    """The best `approach` ("side" or "top") power candidate of each object, at its seeded yaw."""
+    yaws = object_yaws(len(objects), params.evaluate_primitives.seed)
+    rows = []
+    for obj, yaw in zip(objects, yaws, strict=True):
+        cand = next((c for c in candidate_grasps(obj, planner)
+                     if c.label.startswith(f"power:{approach}")), None)
+        if cand is None:
+            continue
+        heading = float(cand.label.rsplit("-", 1)[1])
+        depth, wrap = (obj.size[0], obj.size[1]) if heading % 180 == 0 else obj.size[1::-1]
+        rows.append({"object_id": obj.object_id, "shape": obj.shape, "depth": depth,
+                     "wrap": wrap, "yaw": float(yaw),
+                     "grasp": rotate_grasps_about_z(cand.grasp, float(yaw))[0]})
+    return pd.DataFrame(rows)
+
+
+def _rate(rec: pd.DataFrame) -> str:
+    return (f"{rec.success.sum()}/{len(rec)} lift, {rec.disturb_success.sum()}/{len(rec)} "
+            "with pushes")
+
+
+def placement_sweep(params: Params, objects: list) -> None:
+    cfg = params.planner
+    print("== side power wraps by placement (object axis at palm x, z; gap palm origin to "
+          "surface)")
+    for (x, z), gap in itertools.product(CENTERS, GAPS):
+        planner = _unlimited(cfg, power_side_center=(x, z), power_side_gap=gap)
+        rec = simulate_table(power_trials(params, objects, planner, "side"), objects,
+                             params.simulation, params.hand)
+        fits = rec[(rec.wrap <= cfg.width_max[3]) & (rec.depth <= cfg.power_side_depth_max)]
+        mark = " (params)" if ((x, z), gap) == (tuple(cfg.power_side_center),
+                                                 cfg.power_side_gap) else ""
+        print(f"x {x:+.2f} z {z:.2f} gap {gap:.3f}{mark}: all {_rate(rec)}; within the size "
+              f"limits {_rate(fits)}")
+
+
+def top_wraps(params: Params, objects: list) -> None:
+    planner = dataclasses.replace(_unlimited(params.planner), power_top=True)
+    rec = simulate_table(power_trials(params, objects, planner, "top"), objects,
+                         params.simulation, params.hand)
+    by_shape = rec.groupby("shape").success.agg(["sum", "size"]).to_dict("index")
+    print(f"== top power wraps (power_top: true): {_rate(rec)}; by shape {by_shape}")
+
+
+def bottles(params: Params) -> None:
+    density = params.prep_primitives.density
+    objs, grasps = [], []
+    for d, h in itertools.product((0.045, 0.05, 0.055, 0.06, 0.065, 0.07), (0.10, 0.14)):
+        obj = PrimitiveObject(f"cylinder-{100 * d:.1f}x{100 * h:.0f}cm", "cylinder", (d, d, h),
+                              density * np.pi * d * d / 4 * h, 1.0)
+        objs.append(obj)
+        grasps.append(next(c.grasp for c in candidate_grasps(obj, params.planner)
+                           if c.label.startswith("power:side")))
+    rec = evaluate_trials(objs, np.stack(grasps), None, params.simulation, params.hand)
+    print(f"== bottles, the params' side wrap: {_rate(rec)}")
+    print(rec[["object_id", "success", "disturb_success", "reason", "disturb_fail"]]
+          .fillna("").to_string(index=False))
+
+
+def main(objects: int = 90, workers: int = 2) -> None:
+    params = Params.load(REPO / "params.yaml")
+    params = dataclasses.replace(
+        params, simulation=dataclasses.replace(params.simulation, workers=workers))
+    test = seeded_test_primitives(params, objects)
+    placement_sweep(params, [o for o in test if o.shape != "sphere"])
+    top_wraps(params, test)
+    bottles(params)
+
+
+if __name__ == "__main__":
+    typer.run(main)
