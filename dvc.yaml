@@ -219,8 +219,10 @@ stages:
       - lib/graspwgan/reports
       - data/primitives/objects.parquet
       - models/primitives/generator.pt
+      - models/primitives/critic.pt
     params:
       - evaluate_primitives
+      - train.primitives
       - camera
       - fitting
       - planner

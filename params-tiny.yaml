@@ -23,6 +23,7 @@ simulation:
   workers: 1
 evaluate_primitives:
   diversity_samples: 2
+  coverage_objects: 3
 latent:
   objects_per_shape: 1
   grid: 2

@@ -292,6 +292,10 @@ train:                 # stage train@<dataset> (graspwgan.gan.trainer): conditio
 evaluate_primitives:   # stage evaluate_primitives (Table 1)
   seed: 0              # test-object yaws and the GAN's latent draws
   diversity_samples: 32  # GAN grasps per test object for the diversity statistics
+  coverage_objects: 90  # test objects (evenly over the shapes) whose GAN samples and planner
+                        # candidates are all simulated: success-coverage (docs/gan.md)
+  coverage_radius: 0.02  # m between grasp points (Contact-GraspNet's success-coverage radius)
+  coverage_angle_deg: 30.0  # between approach axes; and the same grasp type
 
 evaluate_ycb:          # stage evaluate_ycb (graspwgan.reports.ycb): best of 5 on the test objects
   seed: 0              # scene yaws, GAN latents, fresh GPD candidates

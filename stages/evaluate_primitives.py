@@ -9,7 +9,7 @@ from graspwgan.core.atomic import write_json, write_parquet, write_text
 from graspwgan.core.params import Params
 from graspwgan.core.progress import summary
 from graspwgan.core.runner import run_app
-from graspwgan.gan.sampling import load_generator
+from graspwgan.gan.sampling import load_critic, load_generator
 from graspwgan.objects.datasets import load_split
 from graspwgan.reports.table1 import (
     evaluate_primitives,
@@ -27,7 +27,7 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitiv
     p = Params.load(params)
     generator, _ = load_generator(model)
     objects = load_split("primitives", "test")
-    records, div = evaluate_primitives(objects, generator, p)
+    records, div = evaluate_primitives(objects, generator, p, critic=load_critic(model))
     trials = records.assign(grasp=records["grasp"].map(lambda g: np.asarray(g).tolist()))
     write_parquet(trials, "data/evaluation/primitives_trials.parquet")
     cells = table1_cells(records)
@@ -37,7 +37,10 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitiv
     write_json(metrics, reports / "metrics" / "primitives.json")
     rates = ", ".join(f"{m} {100 * metrics[m]['total']:.1f}%" for m in
                       ("baseline", "baseline_fitting", "gan"))
-    summary(f"evaluate_primitives: {len(objects)} objects × 3 methods: {rates} "
+    cov = metrics.get("coverage", {})
+    n = p.evaluate_primitives.diversity_samples
+    covered = f"; GAN coverage@{n} {100 * cov[f'coverage_at_{n}']:.1f}%" if cov else ""
+    summary(f"evaluate_primitives: {len(objects)} objects × 3 methods: {rates}{covered} "
             f"→ {reports / 'table1.md'}")
 
 

@@ -106,7 +106,9 @@ def test_good_reference_grasps_hold(judged):
 
 def test_side_power_wraps_hold_bottles_under_both_protocols():
     """The planner's side wrap round 5 and 6 cm cylinders (10 cm tall) lifts, holds and
-    survives the pushes; its top wraps curled into a fist beside the object."""
+    survives the pushes; its top wraps curled into a fist beside the object. Margins
+    (measured, also with the palm moved ±3 mm): the object rises 8.9-9.1 cm (bound 8), slips
+    1.3-1.5 mm in the hold (bound 5), the pushes shift it 1.6-2.0 mm (bound 20)."""
     params = Params.load(PARAMS)
     bottles = [primitive("cylinder", (d, d, 0.10), params.prep_primitives.density)
                for d in (0.05, 0.06)]

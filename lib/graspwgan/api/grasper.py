@@ -26,16 +26,20 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-import torch
 import trimesh
 
 from graspwgan.api.views import cloud_to_image, depth_to_cloud
-from graspwgan.core.atomic import read_torch
 from graspwgan.core.errors import InputFileError, UsageError
 from graspwgan.core.grasp import GRASP_TYPES, grasp_type_index
 from graspwgan.core.params import Params
-from graspwgan.gan.networks import MODEL_FORMAT, Critic, configs_from_dict, to_network_space
-from graspwgan.gan.sampling import load_generator, sample_grasps, types_to_one_hot
+from graspwgan.gan.networks import Critic
+from graspwgan.gan.sampling import (
+    critic_scores,
+    load_critic,
+    load_generator,
+    sample_grasps,
+    types_to_one_hot,
+)
 from graspwgan.objects.ycb import mesh_object
 from graspwgan.scene.depth import DepthRenderer
 from graspwgan.scene.spec import SceneObject
@@ -56,20 +60,6 @@ class Grasp:
     def as_dict(self) -> dict:
         return {"grasp": [round(float(v), 6) for v in self.vector],
                 "grasp_type": self.grasp_type, "score": round(self.score, 4)}
-
-
-def load_critic(model_dir: str | Path) -> Critic:
-    """The critic saved beside the generator (`critic.pt`), in eval mode, on CPU."""
-    path = Path(model_dir) / "critic.pt"
-    if not path.is_file():
-        raise FileNotFoundError(f"no critic at {path}: run the train stage first")
-    payload = read_torch(path, "critic")
-    if payload.get("format") != MODEL_FORMAT.format(kind="critic"):
-        raise InputFileError(f"{path} is not a graspwgan critic")
-    model_cfg, depth_range, _ = configs_from_dict(payload["config"])
-    critic = Critic(model_cfg, depth_range)
-    critic.load_state_dict(payload["state_dict"])
-    return critic.eval()
 
 
 def outcome_of(record: dict) -> TrialOutcome:
@@ -165,16 +155,7 @@ class Grasper:
     def scores(self, image: np.ndarray, grasps: np.ndarray) -> np.ndarray:
         """The critic's score of each world-frame grasp for one depth image (higher: more
         like the training labels), in the frame the networks were trained in."""
-        frame = self.generator.frame
-        depth = torch.from_numpy(np.asarray(image, np.float32).reshape(1, -1))
-        heading = None
-        if frame.kind != "world":
-            heading = torch.from_numpy(frame.headings(depth.numpy())).repeat(len(grasps))
-        with torch.inference_mode():
-            net = to_network_space(torch.as_tensor(grasps, dtype=torch.float32),
-                                   self.critic.cfg, heading, self.half_turn)
-            features = self.critic.encode(depth).expand(len(grasps), -1)
-            return self.critic.head(net, features).numpy().astype(np.float64)
+        return critic_scores(self.critic, self.generator, image, grasps, self.half_turn)
 
     def simulate(self, obj: SceneObject, grasps: list[Grasp], yaw: float = 0.0
                  ) -> list[TrialOutcome]:

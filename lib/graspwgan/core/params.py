@@ -390,6 +390,9 @@ class EvaluateConfig:
 
     seed: int = field(metadata=bounded(ge=0))
     diversity_samples: int = field(metadata=bounded(ge=2))
+    coverage_objects: int = field(metadata=bounded(ge=0))  # 0: no success–coverage study
+    coverage_radius: float = field(metadata=bounded(gt=0))  # m between grasp points
+    coverage_angle_deg: float = field(metadata=bounded(gt=0, le=180))  # between approach axes
 
 
 @dataclass(frozen=True)

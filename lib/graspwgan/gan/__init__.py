@@ -9,5 +9,6 @@ __getattr__, __dir__, __all__ = attach(__name__, {
     "trainer": ["TrainResult", "save_model", "train"],
     "batches": ["Batch", "ShardDataset"],
     "heading": ["HeadingFrame"],
-    "sampling": ["format_grasps", "load_generator", "sample_grasps", "types_to_one_hot"],
+    "sampling": ["critic_scores", "format_grasps", "load_critic", "load_generator",
+                 "sample_grasps", "types_to_one_hot"],
 })

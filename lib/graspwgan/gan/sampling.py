@@ -22,10 +22,12 @@ from graspwgan.core.params import DEPTH_PIXELS
 from graspwgan.core.rotations import quat_canonical
 from graspwgan.gan.networks import (
     MODEL_FORMAT,
+    Critic,
     DepthRange,
     Generator,
     configs_from_dict,
     from_network_space,
+    to_network_space,
 )
 
 GENERATOR_FILE = "generator.pt"
@@ -53,6 +55,37 @@ def load_generator(model_dir: str | Path) -> tuple[Generator, dict[str, Any]]:
     generator.load_state_dict(payload["state_dict"])
     generator.eval()
     return generator, payload["config"]
+
+
+def load_critic(model_dir: str | Path) -> Critic:
+    """The critic saved beside the generator (`critic.pt`), in eval mode, on CPU."""
+    path = Path(model_dir) / "critic.pt"
+    if not path.is_file():
+        raise FileNotFoundError(f"no critic at {path}: run the train stage first")
+    payload = read_torch(path, "critic")
+    if payload.get("format") != MODEL_FORMAT.format(kind="critic"):
+        raise InputFileError(f"{path} is not a graspwgan critic")
+    model_cfg, depth_range, _ = configs_from_dict(payload["config"])
+    critic = Critic(model_cfg, depth_range)
+    critic.load_state_dict(payload["state_dict"])
+    return critic.eval()
+
+
+def critic_scores(critic: Critic, generator: Generator, image: np.ndarray, grasps: np.ndarray,
+                  half_turn: bool = False) -> np.ndarray:
+    """The critic's score of each world-frame grasp for one depth image (higher: more like
+    the training labels), in the frame the networks were trained in; `half_turn`: the critic
+    saw half-turn representatives (train.<dataset>.symmetry)."""
+    frame = generator.frame
+    depth = torch.from_numpy(np.asarray(image, np.float32).reshape(1, -1))
+    heading = None
+    if frame.kind != "world":
+        heading = torch.from_numpy(frame.headings(depth.numpy())).repeat(len(grasps))
+    with torch.inference_mode():
+        net = to_network_space(torch.as_tensor(grasps, dtype=torch.float32), critic.cfg,
+                               heading, half_turn)
+        features = critic.encode(depth).expand(len(grasps), -1)
+        return critic.head(net, features).numpy().astype(np.float64)
 
 
 def _depth_tensor(depth_images: np.ndarray) -> torch.Tensor:

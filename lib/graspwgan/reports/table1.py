@@ -3,7 +3,10 @@
 Every test object is placed at a seeded random yaw. It then gets three grasps, all simulated
 on the true object: the planner's top grasp on the ground-truth shape ("baseline"); the
 planner's top grasp on the superquadric fitted to the object's depth image
-("baseline_fitting"); one GAN grasp from z ~ U[-1,1]^n ("gan").
+("baseline_fitting"); one GAN grasp from z ~ U[-1,1]^n ("gan"). On a subset of the test
+objects (`evaluate_primitives.coverage_objects`) the GAN's many samples are also simulated and
+compared with every simulated planner candidate: the success–coverage figures of
+`graspwgan.reports.coverage`.
 """
 
 from __future__ import annotations
@@ -17,11 +20,12 @@ from graspwgan.core.grasp import GRASP_DIM, GRASP_TYPES, grasp_type_index, rotat
 from graspwgan.core.params import CameraConfig, FitConfig, Params
 from graspwgan.core.progress import track
 from graspwgan.core.rotations import quat_to_mat
-from graspwgan.gan.sampling import sample_grasps, types_to_one_hot
+from graspwgan.gan.sampling import critic_scores, sample_grasps, types_to_one_hot
+from graspwgan.reports.coverage import ObjectSets, coverage_metrics, single_grasp_coverage
 from graspwgan.reports.tables import PROTOCOLS, firmness, markdown_grid, rate_cells, reason_counts
 from graspwgan.scene.depth import DepthRenderer
 from graspwgan.scene.spec import PrimitiveObject
-from graspwgan.sim.engine import simulate_table
+from graspwgan.sim.engine import evaluate_trials, simulate_table
 
 METHODS = ("baseline", "baseline_fitting", "gan")
 METHOD_NAMES = {"baseline": "Baseline", "baseline_fitting": "Baseline with fitting",
@@ -158,8 +162,37 @@ def table1_markdown(records: pd.DataFrame, div: dict) -> str:
         f"{100 * div['position_spread_m']:.1f} cm (RMS about the mean), approach spread "
         f"{div['approach_spread_deg']:.1f}° (mean angle to the mean direction), "
         f"{div['types_per_object']:.2f} distinct grasp types per object; type share: {share}.",
-        "",
+        "", *coverage_markdown(div.get("coverage")),
     ])
+
+
+def coverage_markdown(cov: dict | None) -> list[str]:
+    """The success–coverage section (definitions: graspwgan.reports.coverage, docs/gan.md)."""
+    if not cov:
+        return []
+    n = cov["samples_per_object"]
+    return [
+        "## Coverage of the good grasps (success–coverage)", "",
+        f"On {cov['objects']} test objects every planner candidate was simulated: "
+        f"{cov['reference_good_per_object']:.2f} good grasps and "
+        f"{cov['reference_types_per_object']:.2f} good grasp types per object (the reference "
+        f"set). The GAN's {n} samples per object, simulated and ranked by its critic; a good "
+        "grasp is covered by a successful sample of its type within the radius and angle "
+        "(docs/gan.md).", "",
+        "| | coverage | precision |", "|---|---|---|",
+        f"| Baseline, its one grasp | {100 * cov['baseline_coverage_at_1']:.1f}% | – |",
+        f"| Baseline with fitting, its one grasp | "
+        f"{100 * cov['baseline_fitting_coverage_at_1']:.1f}% | – |",
+        *(f"| GAN, critic's top {k} | {100 * cov[f'coverage_at_{k}']:.1f}% | "
+          f"{100 * cov[f'precision_at_{k}']:.1f}% |" for k in sorted({1, 5, n})), "",
+        f"Success–coverage AUC {cov['auc']:.3f}; successful grasp types per object "
+        f"{cov['successful_types_per_object']:.2f} against the reference set's "
+        f"{cov['reference_types_per_object']:.2f} (ratio {cov['successful_types_ratio']:.2f}); "
+        f"grasp types among the {n} samples where the reference set has two or more "
+        f"({cov['objects_where_reference_has_2']:.0f} objects): "
+        f"{cov['types_per_object_where_reference_has_2']:.2f}; sample type entropy "
+        f"{cov['type_entropy_bits']:.2f} bits per object (0: one type; 2: four equal).", "",
+    ]
 
 
 def table1_metrics(records: pd.DataFrame, div: dict) -> dict:
@@ -173,6 +206,8 @@ def table1_metrics(records: pd.DataFrame, div: dict) -> dict:
         if row.shape == "Total" and row.protocol == "success":
             method["trials"] = int(row.trials)
     out["gan_diversity"] = {k: v for k, v in div.items() if not isinstance(v, dict)}
+    if div.get("coverage"):
+        out["coverage"] = {k: round(float(v), 4) for k, v in div["coverage"].items()}
     return out
 
 
@@ -182,9 +217,10 @@ def gan_grasps(generator, images: np.ndarray, n: int, seed: int) -> np.ndarray:
 
 
 def evaluate_primitives(objects: list[PrimitiveObject], generator, params: Params,
-                        progress: bool = True) -> tuple[pd.DataFrame, dict]:
-    """Per-trial records of all three methods on `objects`, and GAN diversity statistics
-    (params sections: evaluate_primitives, camera, fitting, planner, simulation, hand)."""
+                        progress: bool = True, critic=None) -> tuple[pd.DataFrame, dict]:
+    """Per-trial records of all three methods on `objects`, and GAN diversity statistics;
+    with `critic`, the success–coverage figures too (`div["coverage"]`; params sections:
+    evaluate_primitives, camera, fitting, planner, simulation, hand, train.primitives)."""
     cfg = params.evaluate_primitives
     yaws = object_yaws(len(objects), cfg.seed)
     images = render_test_images(objects, yaws, params.camera)
@@ -192,6 +228,62 @@ def evaluate_primitives(objects: list[PrimitiveObject], generator, params: Param
     trials = method_grasps(objects, yaws, images, gan, params.camera, params.fitting,
                            params.planner, progress)
     records = simulate_table(trials, objects, params.simulation, params.hand, progress)
-    div = diversity(gan_grasps(generator, images, cfg.diversity_samples, cfg.seed + 1))
+    many = gan_grasps(generator, images, cfg.diversity_samples, cfg.seed + 1)
+    div = diversity(many)
     div["samples_per_object"] = cfg.diversity_samples
+    if critic is not None and cfg.coverage_objects > 0:
+        div["coverage"] = coverage(objects, yaws, images, many, records, generator, critic,
+                                   params, progress)
     return records, div
+
+
+def coverage_subset(n_objects: int, n: int) -> np.ndarray:
+    """`n` test objects spread evenly over the split (which is ordered by shape)."""
+    return np.unique(np.linspace(0, n_objects - 1, min(n, n_objects)).round().astype(int))
+
+
+def reference_grasps(obj: PrimitiveObject, yaw: float, planner_cfg) -> np.ndarray:
+    """Every planner candidate of `obj` turned by `yaw`, (R, 11): its reference set."""
+    grasps = [c.grasp for c in candidate_grasps(obj, planner_cfg)]
+    if not grasps:
+        return np.zeros((0, GRASP_DIM))
+    return rotate_grasps_about_z(np.stack(grasps), yaw)
+
+
+def coverage(objects: list[PrimitiveObject], yaws: np.ndarray, images: np.ndarray,
+             samples: np.ndarray, records: pd.DataFrame, generator, critic, params: Params,
+             progress: bool = True) -> dict:
+    """Success–coverage of the GAN's samples against each object's simulated planner
+    candidates, and the coverage of the two baselines' single grasps, on a subset."""
+    cfg = params.evaluate_primitives
+    train = params.train.get("primitives")
+    half_turn = train is not None and train.symmetry == "half_turn"
+    idx = coverage_subset(len(objects), cfg.coverage_objects)
+    refs = [reference_grasps(objects[i], float(yaws[i]), params.planner) for i in idx]
+    jobs = [(i, g) for i, r in zip(idx, refs, strict=True) for g in r]
+    jobs += [(i, g) for i in idx for g in samples[i]]
+    sim = evaluate_trials([objects[i] for i, _ in jobs], np.stack([g for _, g in jobs]),
+                          np.array([yaws[i] for i, _ in jobs]), params.simulation, params.hand,
+                          progress=progress)
+    ok = sim["success"].to_numpy(dtype=bool)
+    sets, start = [], 0
+    n_ref = sum(len(r) for r in refs)
+    for j, i in enumerate(idx):
+        r = refs[j]
+        ref_ok, start = ok[start:start + len(r)], start + len(r)
+        lo = n_ref + j * cfg.diversity_samples
+        sets.append(ObjectSets(r, ref_ok, samples[i], ok[lo:lo + cfg.diversity_samples],
+                               critic_scores(critic, generator, images[i], samples[i],
+                                             half_turn)))
+    points = np.asarray(generator.cfg.grasp_points, dtype=np.float64)
+    out = coverage_metrics(sets, points, cfg.coverage_radius, cfg.coverage_angle_deg)
+    ids = {objects[i].object_id for i in idx}
+    for method in ("baseline", "baseline_fitting"):
+        rows = records[(records["method"] == method) & records["object_id"].isin(ids)]
+        rows = rows.set_index("object_id").loc[[objects[i].object_id for i in idx]]
+        out[f"{method}_coverage_at_1"] = single_grasp_coverage(
+            sets, np.stack(rows["grasp"].to_numpy()), rows["success"].to_numpy(bool), points,
+            cfg.coverage_radius, cfg.coverage_angle_deg)
+    out["objects"] = len(idx)
+    out["samples_per_object"] = cfg.diversity_samples
+    return out
