@@ -73,3 +73,13 @@ def test_grasps_stay_above_the_table(cfg, objects):
     for obj in objects:
         for g in plan_grasps(obj, cfg, TOP_K):
             assert g[2] > 0.0
+
+
+def test_labels_skip_an_object_the_planner_declines(cfg):
+    from graspwgan.data.labels import planner_labels
+    from graspwgan.scene.spec import PrimitiveObject
+
+    wide = PrimitiveObject("wide", "box", (0.2, 0.2, 0.06), 0.5, 1.0)
+    small = PrimitiveObject("small", "box", (0.04, 0.04, 0.05), 0.05, 1.0)
+    labels = planner_labels([wide, small], cfg, progress=False)
+    assert set(labels["object_id"]) == {"small"} and len(labels) > 0

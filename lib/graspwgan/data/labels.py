@@ -35,10 +35,13 @@ def labels_table(object_ids: list[str], grasps: list[np.ndarray], scores: list[n
 
 def planner_labels(objects: list[PrimitiveObject], planner_cfg, progress: bool = True
                    ) -> pd.DataFrame:
-    """Every ranked planner candidate of each object (the stage keeps the best K)."""
+    """Every ranked planner candidate of each object (the stage keeps the best K); an object
+    wider than every grip gets none (the planner declines it)."""
     ids, grasps, scores = [], [], []
     for obj in track(objects, "planner", total=len(objects), enabled=progress):
         candidates = candidate_grasps(obj, planner_cfg)
+        if not candidates:
+            continue
         ids.append(obj.object_id)
         grasps.append(np.stack([c.grasp for c in candidates]))
         scores.append(np.array([c.score for c in candidates]))
