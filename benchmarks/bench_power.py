@@ -5,9 +5,11 @@
    placement of the object axis (x, z) and palm gap in the grid; success under both
    protocols, overall and within the params' size limits (wrap width <= width_max[power],
    depth <= power_side_depth_max). The earlier placement is in the grid.
-2. Top wraps: the planner's best top power wrap of every test object, as `power_top: true`
-   would propose it, with the success by shape.
-3. Bottles: the params' side wrap on upright cylinders of 4.5-7 cm diameter, 10 and 14 cm
+2. Top wraps: the planner's best top power wrap of every test object, as the earlier planner
+   proposed them (`power_top: true`, power widths 4-12 cm), with the success by shape.
+3. Balls: the params' side wrap on the test balls (placed as for a cylinder of the ball's
+   size), which the planner does not propose.
+4. Bottles: the params' side wrap on upright cylinders of 4.5-7 cm diameter, 10 and 14 cm
    tall, under both protocols.
 
     python benchmarks/bench_power.py [--objects 90] [--workers 2]
@@ -81,11 +83,31 @@ def placement_sweep(params: Params, objects: list) -> None:
 
 
 def top_wraps(params: Params, objects: list) -> None:
-    planner = dataclasses.replace(_unlimited(params.planner), power_top=True)
+    """Top wraps as the earlier planner proposed them (its power widths: 4-12 cm, best 8)."""
+    widths = tuple(params.planner.width_max[:3]) + (0.12,)
+    prefs = tuple(params.planner.width_pref[:3]) + (0.08,)
+    planner = dataclasses.replace(params.planner, power_top=True, width_max=widths,
+                                  width_pref=prefs)
     rec = simulate_table(power_trials(params, objects, planner, "top"), objects,
                          params.simulation, params.hand)
     by_shape = rec.groupby("shape").success.agg(["sum", "size"]).to_dict("index")
     print(f"== top power wraps (power_top: true): {_rate(rec)}; by shape {by_shape}")
+
+
+def ball_wraps(params: Params, balls: list) -> None:
+    """The params side wrap on balls, which the planner does not propose it for."""
+    rows = []
+    yaws = object_yaws(len(balls), params.evaluate_primitives.seed)
+    planner = _unlimited(params.planner)
+    for ball, yaw in zip(balls, yaws, strict=True):
+        cyl = PrimitiveObject(ball.object_id, "cylinder", ball.size, ball.mass, ball.friction)
+        grasp = next((c.grasp for c in candidate_grasps(cyl, planner)
+                      if c.label.startswith("power:side")), None)
+        if grasp is not None:  # placed as for the cylinder of the ball's size, then simulated
+            rows.append({"object_id": ball.object_id, "yaw": float(yaw),
+                         "grasp": rotate_grasps_about_z(grasp, float(yaw))[0]})
+    rec = simulate_table(pd.DataFrame(rows), balls, params.simulation, params.hand)
+    print(f"== side power wraps on balls (params placement): {_rate(rec)}")
 
 
 def bottles(params: Params) -> None:
@@ -110,6 +132,7 @@ def main(objects: int = 90, workers: int = 2) -> None:
     test = seeded_test_primitives(params, objects)
     placement_sweep(params, [o for o in test if o.shape != "sphere"])
     top_wraps(params, test)
+    ball_wraps(params, [o for o in test if o.shape == "sphere"])
     bottles(params)
 
 
