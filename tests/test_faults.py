@@ -47,6 +47,12 @@ def params_with(tmp_path: Path, dotted: str, value) -> Path:
     return path
 
 
+def left_on_disk(folder: Path) -> set[str]:
+    """Every file under `folder` except the params and dvc.yaml the test wrote."""
+    return {str(p.relative_to(folder)) for p in folder.rglob("*")
+            if p.is_file() and p.name not in ("params.yaml", "dvc.yaml")}
+
+
 def one_line(proc: subprocess.CompletedProcess) -> str:
     lines = [line for line in proc.stderr.splitlines() if line.strip()]
     assert len(lines) == 1 and lines[0].startswith("error: "), proc.stderr
@@ -74,24 +80,28 @@ def test_misspelt_section_is_refused(tmp_path):
     (tmp_path / "params.yaml").write_text(yaml.safe_dump(data))
     proc = run(tmp_path, "-m", "stages.prep_primitives")
     assert proc.returncode == 2 and "primitves: unknown parameter" in one_line(proc)
+    assert left_on_disk(tmp_path) == set()
 
 
 def test_unknown_dataset_is_a_usage_error(tmp_path):
     (tmp_path / "params.yaml").write_text(PARAMS.read_text())
     proc = run(tmp_path, "-m", "stages.augment", "--dataset", "banana")
     assert proc.returncode == 2 and "unknown dataset 'banana'" in one_line(proc)
+    assert left_on_disk(tmp_path) == set()
 
 
 def test_missing_input_is_a_runtime_error_naming_the_file(tmp_path):
     (tmp_path / "params.yaml").write_text(PARAMS.read_text())
     proc = run(tmp_path, "-m", "stages.label_primitives")
     assert proc.returncode == 1 and "data/primitives/objects.parquet" in one_line(proc)
+    assert left_on_disk(tmp_path) == set()
 
 
 def test_debug_shows_the_traceback(tmp_path):
     (tmp_path / "params.yaml").write_text(PARAMS.read_text())
     proc = run(tmp_path, "-m", "stages.label_primitives", "--debug")
     assert proc.returncode == 1 and "Traceback" in proc.stderr
+    assert left_on_disk(tmp_path) == set()
 
 
 # -- under DVC: outputs checked before work, recovery named in the error -------------------
@@ -105,6 +115,7 @@ def test_unwritable_output_stops_a_dvc_stage_before_any_work(tmp_path):
     line = one_line(proc)
     assert proc.returncode == 1 and "cannot write data/primitives/objects.parquet" in line
     assert "git checkout reports/" in line
+    assert left_on_disk(tmp_path) == {"data/primitives"}  # only the file that was in the way
 
 
 def test_unwritable_folder_is_seen(tmp_path):
@@ -126,6 +137,7 @@ def test_a_failed_dvc_stage_says_how_to_get_the_old_outputs_back(tmp_path):
                env={"DVC_STAGE": "evaluate_primitives"})
     line = one_line(proc)
     assert proc.returncode == 1 and "dvc checkout evaluate_primitives" in line
+    assert left_on_disk(tmp_path) == set()
 
 
 # -- graspwgan sample: depth files checked for format, units and range ---------------------

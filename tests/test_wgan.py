@@ -299,6 +299,11 @@ def test_unreadable_or_diverged_model_files_are_named(tmp_path: Path) -> None:
     save_model(generator, "generator", tmp_path / "generator.pt", epochs=0)
     with pytest.raises(InputFileError, match="not finite"):
         load_generator(tmp_path)
+    from graspwgan.core.errors import GraspwganError
+
+    depth = np.full((1, 32, 32), 0.5, dtype=np.float32)
+    with pytest.raises(GraspwganError, match="non-finite grasps"):
+        sample_grasps(generator.eval(), depth)  # a generator handed over without the loader
 
 
 def test_init_from_starts_from_the_saved_networks_and_refuses_another_network(
