@@ -1,4 +1,5 @@
-"""Simulation figures: bare mj_step rate, trials/s on 1 and 2 workers, 3,000-trial wall time,
+"""Simulation figures: bare mj_step rate and the trial-rate bound it gives (bare steps/s/core x
+cores / mean steps a trial, in the same run), trials/s on 1 and 2 workers, 3,000-trial wall time,
 and planner success in simulation on the default profile's objects by shape and grasp type.
 
     python benchmarks/bench_simulation.py [--params params.yaml] [--speed-trials 160]
@@ -42,6 +43,10 @@ def step_rate(obj, grasp, hand: HandConfig, sim: SimulationConfig, steps: int = 
     return steps / (time.perf_counter() - t0)
 
 
+def trial_timestep(obj, hand: HandConfig) -> float:
+    return float(compiled_model(obj, 0.0, hand).opt.timestep)
+
+
 def timed(objs, grasps, sim, hand, workers) -> tuple[pd.DataFrame, float]:
     t0 = time.perf_counter()
     df = evaluate_trials(objs, grasps, None, sim, hand, workers=workers)
@@ -70,8 +75,13 @@ def main() -> None:
     one, t1 = timed(objs[:n], grasps[:n], sim, hand, 1)
     two, t2 = timed(objs[:n], grasps[:n], sim, hand, 2)
     assert one.equals(two), "1 and 2 workers disagree"
-    print(f"{n} trials: 1 worker {n / t1:.1f} trials/s, 2 workers {n / t2:.1f} trials/s "
-          f"(incl. process start), speedup {t1 / t2:.2f}x; records identical")
+    steps = float(one.sim_time.mean()) / trial_timestep(objs[0], hand)
+    bound = rate / steps  # trials/s one core could reach if it only stepped the physics
+    print(f"{n} trials, mean {steps:.0f} physics steps a trial: bound {bound:.1f} trials/s on "
+          f"1 core, {2 * bound:.1f} on 2")
+    print(f"1 worker {n / t1:.1f} trials/s ({n / t1 / bound:.0%} of its bound), 2 workers "
+          f"{n / t2:.1f} trials/s ({n / t2 / (2 * bound):.0%} of its bound, incl. process "
+          f"start), speed-up {t1 / t2:.2f}x; records identical")
     full, tf = timed(objs, grasps, sim, hand, 2)
     print(f"all {len(objs)} planner trials on 2 workers: {tf:.1f} s ({len(objs) / tf:.1f}/s); "
           f"3,000 trials extrapolated: {3000 / (len(objs) / tf):.0f} s")

@@ -67,9 +67,10 @@ class ConvexParts:
 
 # -- loading and cleaning ------------------------------------------------------------------
 
-def load_mesh(path: str | Path, min_extent: float = 0.005, max_extent: float = 1.0
-              ) -> trimesh.Trimesh:
-    """A cleaned triangle mesh from an STL/OBJ/PLY file; `MeshError` naming the file if not."""
+def load_mesh(path: str | Path, min_extent: float = 0.005, max_extent: float = 1.0,
+              scale: float = 1.0) -> trimesh.Trimesh:
+    """A cleaned triangle mesh from an STL/OBJ/PLY file, its coordinates x `scale` (metres per
+    file unit); `MeshError` naming the file if not."""
     path = Path(path)
     if not path.is_file():
         raise MeshError(f"mesh file {path} does not exist")
@@ -84,6 +85,8 @@ def load_mesh(path: str | Path, min_extent: float = 0.005, max_extent: float = 1
         raise MeshError(f"mesh file {path} cannot be read: {exc}") from exc
     vertices, faces = _triangles(loaded, path)
     mesh = clean_mesh(vertices, faces, path)
+    if scale != 1.0:
+        mesh.apply_scale(scale)
     check_units(mesh, path, min_extent, max_extent)
     return mesh
 
@@ -140,8 +143,8 @@ def check_units(mesh: trimesh.Trimesh, name: str | Path, min_extent: float,
     largest = float(np.max(mesh.extents))
     if largest > max_extent or largest < min_extent:
         raise MeshError(
-            f"mesh {name} is {largest:.4g} units across: outside [{min_extent}, {max_extent}] m, "
-            "so its units are probably not metres"
+            f"mesh {name} is {largest:.4g} m across as read: outside [{min_extent}, {max_extent}] "
+            "m, so its units are probably not metres (prep_ycb.scale: 0.001 reads millimetres)"
         )
 
 

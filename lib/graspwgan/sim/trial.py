@@ -48,7 +48,7 @@ import numpy as np
 
 from graspwgan.core.grasp import GRASP_TYPES, POS, QUAT, grasp_type_index, validation_error
 from graspwgan.core.params import HandConfig, SimulationConfig
-from graspwgan.core.rotations import quat_conj, quat_mul, quat_to_mat, rotate_vec
+from graspwgan.core.rotations import quat_conj, quat_mul, quat_to_mat
 from graspwgan.scene.spec import SceneObject
 from graspwgan.sim.hand import (
     HAND_PARTS,
@@ -154,6 +154,12 @@ class Trial:
         self.m, self.cfg = model, cfg
         self.d = mujoco.MjData(model)
         self.ix = HandIndex.of(model)
+        self.is_hand = np.zeros(model.ngeom, dtype=bool)
+        self.is_hand[self.ix.hand_geoms] = True
+        self.is_object = np.zeros(model.ngeom, dtype=bool)
+        self.is_object[self.ix.object_geoms] = True
+        solid = model.geom_contype[self.ix.hand_geoms] | model.geom_conaffinity[self.ix.hand_geoms]
+        self.solid_hand_geoms = self.ix.hand_geoms[solid > 0]
         self.pre, self.closed = postures(int(grasp_type_index(grasp)))
         self.mount_pos, self.mount_quat = mount_pose_for_palm(self.ix, grasp[POS], grasp[QUAT])
         back = quat_to_mat(grasp[QUAT]) @ np.array([0.0, cfg.approach_distance, 0.0])
@@ -193,7 +199,7 @@ class Trial:
         con = self.d.contact[: self.d.ncon]
         if len(con.dist) == 0:
             return 0.0, ""
-        hand = np.isin(con.geom1, self.ix.hand_geoms) | np.isin(con.geom2, self.ix.hand_geoms)
+        hand = self.is_hand[con.geom1] | self.is_hand[con.geom2]
         if not hand.any():
             return 0.0, ""
         k = np.flatnonzero(hand)[np.argmin(con.dist[hand])]
@@ -209,9 +215,10 @@ class Trial:
         self.step_time = self.d.time
         if not (np.all(np.isfinite(self.d.qpos)) and np.all(np.isfinite(self.d.qvel))):
             return "non-finite state"
-        warned = [mujoco.mjtWarning(i).name for i, w in enumerate(self.d.warning) if w.number]
-        if warned:
-            return "MuJoCo warning " + ", ".join(warned)
+        counts = self.d.warning.number  # one array read; iterating d.warning costs 20 us a step
+        if counts.any():
+            return "MuJoCo warning " + ", ".join(mujoco.mjtWarning(int(i)).name
+                                                 for i in np.flatnonzero(counts))
         self.max_rise = max(self.max_rise, self._rise())
         return None
 
@@ -221,26 +228,29 @@ class Trial:
     def touching_parts(self) -> set[str]:
         """The hand parts (HAND_PARTS) in contact with the object now."""
         con = self.d.contact[: self.d.ncon]
-        obj = self.ix.object_geoms
-        g1_obj, g2_obj = np.isin(con.geom1, obj), np.isin(con.geom2, obj)
-        other = np.where(g1_obj, con.geom2, np.where(g2_obj, con.geom1, -1))
-        hit = np.isin(self.ix.hand_geoms, other)
+        touched = np.zeros(self.m.ngeom, dtype=bool)
+        touched[con.geom2[self.is_object[con.geom1]]] = True
+        touched[con.geom1[self.is_object[con.geom2]]] = True
+        hit = touched[self.ix.hand_geoms]
         return {p for p, h in zip(self.ix.hand_parts, hit, strict=True) if h}
 
     def _hand_contact(self) -> bool:
         """Any hand geom touches the object (checked every chunk: no set of part names)."""
         con = self.d.contact[: self.d.ncon]
-        obj = self.ix.object_geoms
-        other = np.where(np.isin(con.geom1, obj), con.geom2,
-                         np.where(np.isin(con.geom2, obj), con.geom1, -1))
-        return bool(np.isin(other, self.ix.hand_geoms).any())
+        g1, g2 = con.geom1, con.geom2
+        return bool((self.is_object[g1] & self.is_hand[g2]).any()
+                    or (self.is_object[g2] & self.is_hand[g1]).any())
 
-    def _object_in_palm(self) -> tuple[np.ndarray, np.ndarray]:
-        """Object position and orientation in the palm frame."""
+    def _object_in_palm(self) -> np.ndarray:
+        """Object position in the palm frame (the palm's rotation matrix transposed)."""
         d, ix = self.d, self.ix
-        palm_inv = quat_conj(d.xquat[ix.palm_body])
-        rel = d.xpos[ix.object_body] - d.xpos[ix.palm_body]
-        return rotate_vec(palm_inv, rel), quat_mul(palm_inv, d.xquat[ix.object_body])
+        return d.xmat[ix.palm_body].reshape(3, 3).T @ (d.xpos[ix.object_body]
+                                                        - d.xpos[ix.palm_body])
+
+    def _object_turn_in_palm(self) -> np.ndarray:
+        """Object orientation in the palm frame, as a unit quaternion."""
+        d, ix = self.d, self.ix
+        return quat_mul(quat_conj(d.xquat[ix.palm_body]), d.xquat[ix.object_body])
 
     def _decided_failure(self) -> bool:
         """The object is out of the hand for good (see the module docstring)."""
@@ -250,9 +260,7 @@ class Trial:
         speed = np.linalg.norm(d.cvel[ix.object_body])
         if speed > self.cfg.rest_speed:
             return False
-        geoms = ix.hand_geoms[m.geom_contype[ix.hand_geoms] | m.geom_conaffinity[ix.hand_geoms]
-                              > 0]
-        hand_bottom = float(np.min(_aabb_z(m, d, geoms)[0]))
+        hand_bottom = float(np.min(_aabb_z(m, d, self.solid_hand_geoms)[0]))
         obj_top = float(np.max(_aabb_z(m, d, ix.object_geoms)[1]))
         return hand_bottom > obj_top + self.cfg.clearance
 
@@ -316,7 +324,7 @@ class Trial:
             if error := self._advance(chunk):
                 return error
         self._moment("closed")
-        self.grip = self._object_in_palm()[0]
+        self.grip = self._object_in_palm()
         self.palm_z0 = float(self.d.xpos[self.ix.palm_body, 2])
         lift_chunks = max(1, self._steps(cfg.lift_time) // chunk)
         hold_chunks = self._steps(cfg.hold_time) // chunk
@@ -327,7 +335,7 @@ class Trial:
                 return error
             if i + 1 == lift_chunks:
                 self._moment("lifted")
-                self.held = self._object_in_palm()[0]
+                self.held = self._object_in_palm()
             elif i + 1 > lift_chunks:
                 self._track_hold()
             if cfg.early_stop and self._decided_failure():
@@ -337,7 +345,7 @@ class Trial:
         return None
 
     def _track_hold(self) -> None:
-        pos = self._object_in_palm()[0]
+        pos = self._object_in_palm()
         self.hold_track.append(pos)
         self.hold_slip = max(self.hold_slip, float(np.linalg.norm(pos - self.held)))
 
@@ -354,7 +362,7 @@ class Trial:
         cfg = self.cfg
         rise = self._rise()
         parts = self.touching_parts()
-        slip = float(np.linalg.norm(self._object_in_palm()[0] - self.grip))
+        slip = float(np.linalg.norm(self._object_in_palm() - self.grip))
         speed = self._final_speed()
         record = dict(lift_height=rise, slip=slip, sim_time=self.step_time,
                       hold_slip=self.hold_slip, final_speed=speed,
@@ -386,7 +394,7 @@ class Trial:
     def _disturb(self, outcome: TrialOutcome) -> TrialOutcome:
         """Push the object along each of PUSH_DIRECTIONS; the outcome with disturb_* set."""
         cfg, chunk, ix = self.cfg, self.cfg.chunk_steps, self.ix
-        ref_pos, ref_quat = self._object_in_palm()
+        ref_pos, ref_quat = self._object_in_palm(), self._object_turn_in_palm()
         weight = float(self.m.body_subtreemass[ix.object_body]) * float(-self.m.opt.gravity[2])
         shift = turn = 0.0
         failed_dir = ""
@@ -398,7 +406,7 @@ class Trial:
                     self.d.xfrc_applied[ix.object_body] = 0.0
                     return _with_disturbance(outcome, False, shift, turn, f"{name}: {error}",
                                              self.step_time)
-                pos, quat = self._object_in_palm()
+                pos, quat = self._object_in_palm(), self._object_turn_in_palm()
                 shift = max(shift, float(np.linalg.norm(pos - ref_pos)))
                 turn = max(turn, turn_degrees(ref_quat, quat))
                 if shift > cfg.disturb_max_shift or turn > cfg.disturb_max_turn:

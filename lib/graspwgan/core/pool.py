@@ -1,0 +1,48 @@
+"""A process pool for independent, CPU-bound jobs whose workers die with the stage.
+
+For work outside the trial engine (which has its own pool with retries): e.g. the convex
+decomposition of many meshes, one C++ call per mesh that holds one core. Spawn, not fork (MuJoCo,
+torch and CoACD hold threads a fork would copy half-way); each worker dies with its parent
+(`graspwgan.core.lifetime`); an interrupt terminates the workers instead of waiting for them.
+Results come back in the order of the items, so the caller's output does not depend on the
+worker count.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import signal
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import ProcessPoolExecutor
+from typing import TypeVar
+
+from graspwgan.core.lifetime import die_with_parent
+
+Item = TypeVar("Item")
+Result = TypeVar("Result")
+
+
+def _init(owner: int) -> None:
+    die_with_parent(signal.SIGKILL, owner)
+
+
+def map_in_processes(fn: Callable[[Item], Result], items: Iterable[Item], workers: int
+                     ) -> Iterator[Result]:
+    """`fn(item)` for every item, in item order, on `workers` spawned processes (in this
+    process when `workers` is 1). `fn` must be a module-level function."""
+    items = list(items)
+    if workers <= 1 or len(items) <= 1:
+        yield from map(fn, items)
+        return
+    before = set(mp.active_children())
+    pool = ProcessPoolExecutor(min(workers, len(items)), mp_context=mp.get_context("spawn"),
+                               initializer=_init, initargs=(os.getpid(),))
+    try:
+        yield from pool.map(fn, items)
+    except BaseException:
+        for process in set(mp.active_children()) - before:
+            process.terminate()
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
