@@ -299,3 +299,71 @@ stages:
     metrics:
       - reports/metrics/latent.json:
           cache: false
+
+  evaluate_own:                # one stage per params.yaml own_objects entry (none by default)
+    foreach: ${own_objects}
+    do:
+      cmd: python -m stages.evaluate_own --name ${key}
+      deps:
+        - stages/evaluate_own.py
+        - lib/graspwgan/__init__.py
+        - lib/graspwgan/core
+        - lib/graspwgan/scene
+        - lib/graspwgan/objects
+        - lib/graspwgan/sim
+        - lib/graspwgan/baselines
+        - lib/graspwgan/gan
+        - lib/graspwgan/ycb
+        - lib/graspwgan/reports
+        - ${item.root}
+        - models/ycb/generator.pt
+        - models/ranker.pt
+      params:
+        - own_objects.${key}
+        - prep_ycb
+        - evaluate_ycb
+        - camera
+        - gpd
+        - fitting
+        - planner
+        - simulation
+        - hand
+      outs:
+        - data/own/${key}/meshes
+        - data/own/${key}/objects.parquet
+        - data/own/${key}/trials.parquet
+        - reports/own/${key}.md:
+            cache: false
+        - reports/own/${key}.csv:
+            cache: false
+      metrics:
+        - reports/metrics/own_${key}.json:
+            cache: false
+
+  plots:
+    cmd: python -m stages.plots
+    deps:
+      - stages/plots.py
+      - lib/graspwgan/__init__.py
+      - lib/graspwgan/core
+      - lib/graspwgan/scene
+      - lib/graspwgan/objects
+      - lib/graspwgan/sim
+      - lib/graspwgan/baselines
+      - lib/graspwgan/gan
+      - lib/graspwgan/ycb
+      - lib/graspwgan/reports
+      - lib/graspwgan/plots
+      - data/primitives/objects.parquet
+      - data/evaluation/primitives_trials.parquet
+      - data/ycb/objects.parquet
+      - data/ycb/meshes
+      - data/evaluation/ycb_trials.parquet
+      - reports/train/primitives/plots/metrics
+      - reports/train/ycb/plots/metrics
+    params:
+      - simulation
+      - hand
+    plots:
+      - reports/plots:
+          cache: false

@@ -39,3 +39,7 @@ train_ranker:
 evaluate_ycb:
   yaws_per_object: 1
   timing_repeats: 1
+own_objects:           # evaluate_own on a folder of two meshes in millimetres (tests/fixtures)
+  fixtures:
+    root: tests/fixtures/own_meshes
+    scale: 0.001

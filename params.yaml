@@ -312,3 +312,8 @@ latent:                # stage latent (paper Fig. 3)
   dims: [0, 1]         # the two latent dimensions varied
   fixed_value: 0.0     # value of the other latent dimensions
   render_examples: 3   # rendered pictures of grid grasps per object (0 = none)
+
+own_objects: {}        # stage evaluate_own@<name>: your own mesh folders, each evaluated as YCB
+                       # test objects by the YCB models (GAN, sample-and-rank, fitted planner)
+                       # into reports/own/<name>.md, e.g.
+                       #   mugs: {root: my_meshes/mugs, scale: 0.001}   # *.obj|stl|ply, any names

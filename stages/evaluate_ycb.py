@@ -8,7 +8,6 @@ import typer
 
 from graspwgan.baselines.ranker import load_ranker
 from graspwgan.core.atomic import write_json, write_parquet, write_text
-from graspwgan.core.errors import GraspwganError
 from graspwgan.core.params import Params
 from graspwgan.core.progress import summary
 from graspwgan.core.runner import run_app
@@ -35,8 +34,6 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/ycb"),
     generator, _ = load_generator(model)
     ranker = load_ranker(ranker_path)
     objects = load_split("ycb", "test")
-    if not objects:
-        raise GraspwganError("the YCB objects table has no test objects")
     trials, scenes = evaluate_ycb(objects, generator, ranker, p)
     timing = median_timing([time_methods(o, generator, ranker, cfg, p.camera, p.gpd)
                             for o in objects])

@@ -7,8 +7,12 @@ the right units, grasps ranked by the critic, the trial run, the README example 
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import os
 import re
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -17,6 +21,7 @@ import trimesh
 from typer.testing import CliRunner
 
 from graspwgan.api import Grasper, cloud_to_image, depth_to_cloud, table_image
+from graspwgan.api.seen import seen_solid
 from graspwgan.cli import app
 from graspwgan.core.errors import UsageError
 from graspwgan.core.params import Params
@@ -25,6 +30,7 @@ from graspwgan.gan.networks import Critic, DepthRange, Generator
 from graspwgan.gan.trainer import save_model
 from graspwgan.scene.depth import camera_axes, ray_directions, render_depth
 from graspwgan.scene.spec import PrimitiveObject
+from graspwgan.sim.trial import REASONS
 from tests.conftest import PARAMS, REPO
 
 
@@ -165,8 +171,83 @@ def test_cli_grasp_from_a_cloud_and_bad_combinations(model_dir, tmp_path):
     assert "millimetres" in str(run(app, [*args, "--cloud", str(tmp_path / "mm.npy")]).exception)
     both = run(app, [*args, "--cloud", str(tmp_path / "cloud.npy"), "--mesh", "x.stl"])
     assert both.exit_code == 2 and "exactly one" in both.output
-    sim = run(app, [*args, "--cloud", str(tmp_path / "cloud.npy"), "--simulate"])
-    assert sim.exit_code == 2 and "--mesh" in sim.output
     np.save(tmp_path / "depth.npy", np.ones((48, 64), np.float32))
     nok = run(app, [*args, "--depth", str(tmp_path / "depth.npy")])
     assert "--intrinsics" in str(nok.exception)
+
+
+# A RealSense D435-like camera: 640x480 z-depth in millimetres (uint16, 0 = no data), fx = fy =
+# 615 px, 0.55 m from a box on the table, looking down at 40 degrees; 1 mm noise and holes.
+REALSENSE = {"width": 640, "height": 480, "f": 615.0}
+
+
+def realsense_depth(obj: PrimitiveObject) -> tuple[np.ndarray, tuple, tuple]:
+    """The depth image, intrinsics (fx, fy, cx, cy) and pose (x, y, z, qw, qx, qy, qz)."""
+    w, h, f = REALSENSE["width"], REALSENSE["height"], REALSENSE["f"]
+    base = Params.load(PARAMS).camera
+    cam = dataclasses.replace(base, pos=(0.05, -0.42, 0.40), lookat=(0.0, 0.0, 0.03), width=w,
+                              height=h, fovy_deg=float(np.degrees(2 * np.arctan(h / 2 / f))))
+    ray = render_depth(obj, cam).astype(np.float64)
+    forward, right, up = camera_axes(cam)
+    z = ray * (ray_directions(cam) @ forward).reshape(ray.shape)
+    rng = np.random.default_rng(1)
+    z += rng.normal(0.0, 0.001, z.shape)
+    mm = np.round(z * 1000).astype(np.uint16)
+    mm[rng.random(mm.shape) < 0.03] = 0  # dropouts
+    mm[ray >= cam.far - 1e-6] = 0  # nothing in range
+    pose = (*cam.pos, *mat_to_quat(np.column_stack([right, -up, forward])))
+    return mm, (f, f, w / 2 - 0.5, h / 2 - 0.5), pose
+
+
+def test_cli_grasp_from_a_realsense_like_depth_image_simulates_and_pictures(model_dir, tmp_path):
+    box = PrimitiveObject("b", "box", (0.06, 0.05, 0.09), 0.1, 1.0)
+    mm, intrinsics, pose = realsense_depth(box)
+    np.save(tmp_path / "depth.npy", mm)
+    res = CliRunner().invoke(app, [
+        "grasp", "--depth", str(tmp_path / "depth.npy"), "--depth-units", "mm",
+        "--intrinsics", ",".join(map(str, intrinsics)), "--camera-pose",
+        ",".join(map(str, pose)), "--model", str(model_dir), "--params", str(PARAMS), "-n", "2",
+        "--simulate"])
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.output)
+    seen = out["object"]["seen_object"]
+    # the hull of what the camera saw: the box's footprint and height, within a few mm
+    assert sorted(seen["size_m"][:2]) == pytest.approx([0.05, 0.06], abs=0.006)
+    assert seen["size_m"][2] == pytest.approx(0.09, abs=0.004)
+    assert np.abs(seen["footprint_centre_m"]).max() < 0.006
+    assert all(g["trial"]["reason"] in (None, *REASONS) for g in out["grasps"])
+
+
+def test_the_seen_object_is_the_hull_of_the_points_and_their_footprint():
+    box, points = _box_scene_points(n=20_000)
+    moved = points + np.array([0.03, -0.02, 0.0])
+    solid, shift = seen_solid(moved, "cloud")
+    assert shift == pytest.approx([0.03, -0.02, 0.0], abs=1e-3)
+    assert solid.extents == pytest.approx([0.06, 0.05, 0.08], abs=2e-3)
+    assert solid.volume == pytest.approx(0.06 * 0.05 * 0.08, rel=0.05)
+    with pytest.raises(UsageError, match="too few to make an object"):
+        seen_solid(points[points[:, 2] < 0.001], "cloud")  # the bare table
+
+
+def test_one_command_gives_grasps_outcomes_and_pictures_from_the_depth_image(model_dir,
+                                                                             tmp_path):
+    from tests.test_render import gl_backend
+
+    backend, why = gl_backend()
+    if backend is None:
+        pytest.skip(f"no OpenGL backend for MuJoCo offscreen rendering ({why})")
+    mm, intrinsics, pose = realsense_depth(PrimitiveObject("b", "box", (0.06, 0.05, 0.09),
+                                                           0.1, 1.0))
+    np.save(tmp_path / "depth.npy", mm)
+    proc = subprocess.run(
+        [sys.executable, "-m", "graspwgan.cli", "grasp", "--depth", "depth.npy",
+         "--depth-units", "mm", "--intrinsics", ",".join(map(str, intrinsics)),
+         "--camera-pose", ",".join(map(str, pose)), "--model", str(model_dir), "--params",
+         str(PARAMS), "-n", "1", "--simulate", "--render", "pics"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=300,
+        env={**os.environ, "MUJOCO_GL": backend})
+    assert proc.returncode == 0, proc.stderr
+    grasp = json.loads(proc.stdout)["grasps"][0]
+    assert "reason" in grasp["trial"]
+    picture = tmp_path / grasp["pictures"][0]
+    assert picture.read_bytes()[:4] == b"\x89PNG" and picture.stat().st_size > 20_000

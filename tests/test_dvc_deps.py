@@ -15,6 +15,7 @@ import re
 from pathlib import Path
 
 import pytest
+import yaml
 
 from graspwgan.core.outputs import dvc_stages
 
@@ -98,9 +99,14 @@ def runs(module: str) -> set[Path]:
     return {module_file(m) for m in seen}
 
 
+# params.yaml defines no own_objects by default; one entry makes evaluate_own a stage to check.
+OWN = {"own_objects": {"mine": {"root": "tests/fixtures/own_meshes", "scale": 0.001}}}
+
+
 def stages() -> dict[str, dict]:
     """Every stage of dvc.yaml, foreach items expanded (`name@key`)."""
-    return dvc_stages(REPO / "dvc.yaml")
+    params = yaml.safe_load((REPO / "params.yaml").read_text()) | OWN
+    return dvc_stages(REPO / "dvc.yaml", params)
 
 
 def stage_module(stage: dict) -> str:

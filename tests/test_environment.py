@@ -36,3 +36,13 @@ def test_installed_versions_match_the_lock() -> None:
 def test_the_lock_pins_the_physics_and_numerics() -> None:
     assert {"mujoco", "numpy", "scipy", "trimesh", "coacd", "pandas", "pyarrow",
             "gymnasium-robotics", "dvc"} <= set(locked_versions())
+
+
+def test_torch_is_the_makefile_pin() -> None:
+    """torch is pinned in the Makefile (TORCH ?= torch==X), not in the lock: training floats
+    depend on it, so a different torch is reported like any other unlocked version."""
+    pin = re.search(r"^TORCH \?= torch==(\S+)$", (REPO / "Makefile").read_text(), re.M)
+    assert pin, "Makefile: no `TORCH ?= torch==<version>` line"
+    installed = metadata.version("torch").split("+")[0]
+    assert installed == pin.group(1), (f"torch {installed} installed, the Makefile pins "
+                                       f"{pin.group(1)}; reinstall with `make clean install`")

@@ -187,10 +187,16 @@ def test_sample_takes_a_good_depth_image(tmp_path, generator_dir):
     assert trial.returncode == 0 and "success" in json.loads(trial.stdout)
 
 
-def test_malformed_grasp_is_a_usage_error(tmp_path):
+@pytest.mark.parametrize("args, words", [
+    (["simulate", "--grasp", "1,2,3"], "11 values"),
+    (["simulate", "--shape", "banana"], "'banana' is not one of 'box', 'cylinder', 'sphere'"),
+    (["simulate", "--size", "0.05"], "'--size' requires 3 arguments"),
+    (["nosuch"], "No such command 'nosuch'"),
+])
+def test_a_usage_error_is_one_line_and_exit_2(tmp_path, args, words):
     (tmp_path / "params.yaml").write_text(PARAMS.read_text())
-    proc = run(tmp_path, "-m", "graspwgan.cli", "simulate", "--grasp", "1,2,3")
-    assert proc.returncode == 2 and "11 values" in proc.stderr
+    proc = run(tmp_path, "-m", "graspwgan.cli", *args)
+    assert proc.returncode == 2 and words in one_line(proc)
 
 
 NON_FINITE_OPTIONS = [
@@ -257,6 +263,32 @@ def test_prep_ycb_with_no_usable_object_fails_saying_why(tmp_path):
                               root=str(tmp_path), names=())
     with pytest.raises(GraspwganError, match="none of the 2 objects tried is usable"):
         prep_ycb(cfg, tmp_path / "out", progress=False)
+
+
+def test_an_empty_split_stops_a_stage_naming_the_table(tmp_path):
+    table = tmp_path / "data" / "primitives" / "objects.parquet"
+    table.parent.mkdir(parents=True)
+    from graspwgan.objects.primitives import sample_primitives
+
+    objects = sample_primitives(Params.load(PARAMS).prep_primitives).head(4)
+    objects.assign(split="test").to_parquet(table)
+    (tmp_path / "params.yaml").write_text(PARAMS.read_text())
+    proc = run(tmp_path, "-m", "stages.label_primitives")
+    assert proc.returncode == 1, proc.stderr
+    assert "objects.parquet: no train objects (splits there: {'test': 4})" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "reports").exists()  # nothing written
+
+
+def test_labels_with_no_grasp_stop_before_the_shards(tmp_path):
+    from graspwgan.data.labels import NoLabelsError, primitive_labels
+    from graspwgan.scene.spec import PrimitiveObject
+
+    params = Params.load(PARAMS)
+    too_wide = PrimitiveObject("crate", "box", (0.3, 0.3, 0.2), 1.0, 1.0)
+    with pytest.raises(NoLabelsError, match="label_primitives: no grasp label for any of the 1 "
+                       "training objects .*declines"):
+        primitive_labels([too_wide], params)
 
 
 def test_truncated_shard_is_named(tmp_path):

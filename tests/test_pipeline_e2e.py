@@ -85,7 +85,8 @@ def test_repro_runs_the_dag_then_nothing(repo):
     log = _dvc(repo, "repro")
     assert {"prep_primitives", "label_primitives", "augment@primitives", "train@primitives",
             "evaluate_primitives", "latent", "prep_ycb", "sample_ycb", "train_ranker",
-            "plan_ycb", "label_ycb", "augment@ycb", "train@ycb", "evaluate_ycb"} <= _ran(log)
+            "plan_ycb", "label_ycb", "augment@ycb", "train@ycb", "evaluate_ycb",
+            "evaluate_own@fixtures", "plots"} <= _ran(log)
     labels = pd.read_parquet(repo / "data/labels/primitives.parquet")
     assert 0 < len(labels) <= 6 * 2  # the sim filter keeps up to top_k = 2 per object
     assert validate_shards(repo / "data/shards/primitives") == len(labels) * 2  # 2 rotations
@@ -93,6 +94,13 @@ def test_repro_runs_the_dag_then_nothing(repo):
     assert metrics["baseline"]["trials"] == 6
     assert (repo / "reports/table1.md").read_text().startswith("# Table 1")
     assert list((repo / "reports/figures/latent").glob("latent_*.png"))
+    own = (repo / "reports/own/fixtures.md").read_text()
+    assert own.startswith("# Own objects 'fixtures'") and "Beside the paper" not in own
+    assert sorted(pd.read_parquet(repo / "data/own/fixtures/objects.parquet").object_id) == [
+        "juice_box", "tin"]
+    assert "gan" in json.loads((repo / "reports/metrics/own_fixtures.json").read_text())
+    figures = sorted(p.name for p in (repo / "reports/plots").glob("*.png"))
+    assert len(figures) == 9 and "ycb_gallery.png" in figures, figures
     assert _ran(_dvc(repo, "repro")) == set()
 
 

@@ -262,20 +262,21 @@ def _finite(value: float | None, hint: str, positive: bool = False) -> None:
         raise typer.BadParameter(f"{value}: want {want}", param_hint=hint)
 
 
-def _grasp_image(grasper, depth: Path, intrinsics: tuple[float, ...],
-                 camera_pose: tuple[float, ...], depth_units: str):
-    """The params-camera image of a real camera's depth file (`grasp --depth`)."""
-    from graspwgan.api.views import depth_to_cloud, load_npy
+def _sensor_points(depth: Path | None, cloud: Path | None, intrinsics: tuple[float, ...] | None,
+                   camera_pose: tuple[float, ...] | None, depth_units: str):
+    """The table-frame points of `grasp --cloud`, or of a real camera's `--depth` file."""
+    from graspwgan.api.views import depth_to_cloud, load_cloud, load_npy
 
+    if cloud is not None:
+        return load_cloud(cloud)
     image = load_npy(depth, "--depth")
-    return grasper.image_from_cloud(depth_to_cloud(image, intrinsics, camera_pose, depth_units,
-                                                   f"--depth {depth}"))
+    return depth_to_cloud(image, intrinsics, camera_pose, depth_units, f"--depth {depth}")
 
 
 @app.command()
 def grasp(
     mesh: Annotated[Path | None, typer.Option(
-        help="your object: a .obj, .stl or .ply mesh file (also lets --simulate run)")] = None,
+        help="your object: a .obj, .stl or .ply mesh file")] = None,
     depth: Annotated[Path | None, typer.Option(
         help="or a real camera's z-depth image, .npy (H, W), with --intrinsics and "
              "--camera-pose")] = None,
@@ -299,13 +300,16 @@ def grasp(
     seed: Annotated[int, typer.Option(min=0, help="seed of the latents z")] = 0,
     params: Annotated[Path, typer.Option(help="params file (camera, hand, trial)")]
         = Path("params.yaml"),
-    simulate: Annotated[bool, typer.Option(help="run each grasp through the trial")] = False,
+    simulate: Annotated[bool, typer.Option(
+        help="run each grasp through the trial: on the mesh, or on the object as --depth or "
+             "--cloud saw it (the hull of its points and their footprint on the table)")]
+        = False,
     render: Annotated[Path | None, typer.Option(
         help="folder for a picture of each grasp's trial (needs EGL or OSMesa)")] = None,
 ) -> None:
     """Grasps for your own object, from a mesh (prepared as prep_ycb prepares YCB meshes), a
     real camera's depth image or a point cloud: sampled by the GAN, ranked by its critic,
-    printed as JSON."""
+    printed as JSON; with --simulate and --render, each grasp's trial and pictures."""
     import json
     import os
     import sys
@@ -315,8 +319,6 @@ def grasp(
     if len(given) != 1:
         raise typer.BadParameter("give exactly one of --mesh, --depth, --cloud"
                                  + (f" (got {', '.join(given)})" if given else ""))
-    if mesh is None and (simulate or render is not None):
-        raise typer.BadParameter("--simulate and --render need the object itself: --mesh")
     _finite(scale, "--scale", positive=True)
     pose = _floats(camera_pose, 7, "--camera-pose")
     focal = _floats(intrinsics, 4, "--intrinsics")
@@ -334,24 +336,27 @@ def grasp(
     if mesh is not None:
         obj = grasper.prepare(mesh, units.value, scale)
         best = grasper.grasps(obj, n, candidates, seed)
+        trial_grasps = best
         about = {"mesh": str(mesh), "size_m": [round(float(v), 4) for v in obj.size],
                  "mass_kg": round(obj.mass, 4)}
     else:
-        if cloud is not None:
-            from graspwgan.api.views import load_cloud
-
-            image = grasper.image_from_cloud(load_cloud(cloud))
-        else:
-            image = _grasp_image(grasper, depth, focal, pose, depth_units.value)
-        best = grasper.grasps_for_image(image, n, candidates, seed)
+        what = f"--cloud {cloud}" if cloud is not None else f"--depth {depth}"
+        points = _sensor_points(depth, cloud, focal, pose, depth_units.value)
+        best = grasper.grasps_for_image(grasper.image_from_cloud(points), n, candidates, seed)
         about = {"cloud" if cloud is not None else "depth": str(cloud or depth)}
+        if simulate or render is not None:  # on the object as seen (graspwgan.api.seen)
+            obj, shift = grasper.seen_object(points, what=what)
+            trial_grasps = [g.moved(-shift) for g in best]
+            about["seen_object"] = {"size_m": [round(float(v), 4) for v in obj.size],
+                                    "mass_kg": round(obj.mass, 4),
+                                    "footprint_centre_m": [round(float(v), 4) for v in shift]}
     rows = [g.as_dict() for g in best]
     if simulate:
-        for row, out in zip(rows, grasper.simulate(obj, best), strict=True):
+        for row, out in zip(rows, grasper.simulate(obj, trial_grasps), strict=True):
             row["trial"] = out.as_dict()
     if render is not None:
         try:
-            for i, (row, g) in enumerate(zip(rows, best, strict=True)):
+            for i, (row, g) in enumerate(zip(rows, trial_grasps, strict=True)):
                 pictures = grasper.render(obj, g, render / f"grasp_{i}.png")
                 row["pictures"] = [str(p) for p in pictures]
         except RenderUnavailableError as exc:  # the grasps and trials still stand

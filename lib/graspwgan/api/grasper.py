@@ -28,6 +28,7 @@ from typing import Literal
 import numpy as np
 import trimesh
 
+from graspwgan.api.seen import seen_solid
 from graspwgan.api.views import cloud_to_image, depth_to_cloud
 from graspwgan.core.errors import InputFileError, UsageError
 from graspwgan.core.grasp import GRASP_TYPES, grasp_type_index
@@ -60,6 +61,12 @@ class Grasp:
     def as_dict(self) -> dict:
         return {"grasp": [round(float(v), 6) for v in self.vector],
                 "grasp_type": self.grasp_type, "score": round(self.score, 4)}
+
+    def moved(self, shift: np.ndarray) -> Grasp:
+        """The same grasp with its palm position moved by `shift` (metres)."""
+        vector = np.array(self.vector, dtype=np.float64)
+        vector[:3] += shift
+        return dataclasses.replace(self, vector=vector)
 
 
 def outcome_of(record: dict) -> TrialOutcome:
@@ -121,6 +128,17 @@ class Grasper:
         if not mass > 0:
             raise UsageError(f"mass {mass}: must be positive (kg)")
         return dataclasses.replace(obj, mass=float(mass))
+
+    def seen_object(self, points: np.ndarray, name: str = "seen_object", what: str = "cloud"
+                    ) -> tuple[SceneObject, np.ndarray]:
+        """The object a cloud shows, as a simulated object (graspwgan.api.seen: the hull of
+        the visible points and their footprint, prepared like a mesh), and the shift from its
+        frame to the table frame: simulate grasp `g` of the cloud as `g.moved(-shift)`."""
+        solid, shift = seen_solid(points, what)
+        obj = mesh_object(solid, name, self.work_dir / "objects",
+                          dataclasses.replace(self.params.prep_ycb,
+                                              cache_dir=str(self.work_dir / "coacd")))
+        return obj, shift
 
     def depth_image(self, obj: SceneObject, yaw: float = 0.0) -> np.ndarray:
         return DepthRenderer(self.params.camera).render_rotations(obj, np.array([yaw]))[0]

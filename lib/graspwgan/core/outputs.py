@@ -19,19 +19,39 @@ import yaml
 from graspwgan.core.errors import GraspwganError
 
 
-def dvc_stages(dvc_yaml: str | Path = "dvc.yaml") -> dict[str, dict[str, Any]]:
-    """Every stage of `dvc_yaml`, foreach items expanded as `name@key` (`${key}`, `${item.x}`)."""
+def dvc_stages(dvc_yaml: str | Path = "dvc.yaml", params: dict[str, Any] | None = None
+               ) -> dict[str, dict[str, Any]]:
+    """Every stage of `dvc_yaml`, foreach items expanded as `name@key` (`${key}`, `${item.x}`);
+    a `foreach: ${section}` takes its items from `params` (default: the params.yaml beside
+    `dvc_yaml`), as DVC does."""
     spec = yaml.safe_load(Path(dvc_yaml).read_text())["stages"]
     out = {}
     for name, stage in spec.items():
         if "foreach" not in stage:
             out[name] = stage
             continue
-        for key, item in stage["foreach"].items():
+        for key, item in _foreach_items(stage["foreach"], Path(dvc_yaml), params).items():
             text = yaml.safe_dump(stage["do"]).replace("${key}", key)
             text = re.sub(r"\$\{item\.(\w+)\}", lambda m, it=item: str(it[m.group(1)]), text)
             out[f"{name}@{key}"] = yaml.safe_load(text)
     return out
+
+
+def _foreach_items(foreach: Any, dvc_yaml: Path, params: dict[str, Any] | None
+                   ) -> dict[str, Any]:
+    if isinstance(foreach, dict):
+        return foreach
+    match = re.fullmatch(r"\$\{([\w.]+)\}", str(foreach))
+    if match is None:
+        raise GraspwganError(f"{dvc_yaml}: foreach {foreach!r} is neither a mapping nor "
+                             "${params.section}")
+    if params is None:
+        params_file = dvc_yaml.with_name("params.yaml")
+        params = yaml.safe_load(params_file.read_text()) if params_file.is_file() else {}
+    node: Any = params
+    for part in match.group(1).split("."):
+        node = (node or {}).get(part, {})
+    return dict(node or {})
 
 
 def output_paths(stage: dict[str, Any]) -> list[Path]:

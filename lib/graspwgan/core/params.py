@@ -15,6 +15,7 @@ for the stage `augment@<dataset>`).
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
@@ -408,6 +409,18 @@ class EvaluateYcbConfig:
 
 
 @dataclass(frozen=True)
+class OwnObjectsConfig:
+    """params.yaml `own_objects.<name>`: a folder of your own meshes, evaluated as YCB test
+    objects by the trained YCB models (stage evaluate_own@<name>)."""
+
+    root: str  # a folder of *.obj / *.stl / *.ply files, any names
+    scale: float = field(metadata=bounded(gt=0))  # m per mesh-file unit (0.001: millimetres)
+
+
+OWN_NAME = re.compile(r"[A-Za-z0-9_-]+")  # a name becomes a stage name and a folder
+
+
+@dataclass(frozen=True)
 class LatentConfig:
     """`latent`: which objects, which dimensions, grid resolution."""
 
@@ -447,12 +460,17 @@ class Params:
     evaluate_primitives: EvaluateConfig
     evaluate_ycb: EvaluateYcbConfig
     latent: LatentConfig
+    own_objects: dict[str, OwnObjectsConfig]
 
     def __post_init__(self) -> None:
         cam = self.camera  # other cameras (the GPD sampler's cloud views) may have other sizes
         if (cam.width, cam.height) != (DEPTH_SIDE, DEPTH_SIDE):
             raise ConfigError(f"camera.width, camera.height: {cam.width}x{cam.height}, but the "
                               f"networks take {DEPTH_SIDE}x{DEPTH_SIDE} depth images")
+        bad = [name for name in self.own_objects if not OWN_NAME.fullmatch(name)]
+        if bad:
+            raise ConfigError(f"own_objects: name(s) {bad} must be letters, digits, _ or -: "
+                              "each becomes a stage name and a folder")
         for section in ("augment", "train"):
             keys = set(getattr(self, section))
             if keys != set(DATASETS):

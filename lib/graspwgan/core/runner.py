@@ -49,9 +49,22 @@ def run_app(app: typer.Typer, argv: list[str] | None = None) -> None:
 
 
 def _run(app: typer.Typer, args: list[str]) -> None:
-    """`app(args)`, returning normally where click ends a successful command with exit 0."""
+    """`app(args)`, returning normally where click ends a successful command with exit 0; a
+    usage error (unknown option, bad choice, malformed value) is one line, exit 2, like a
+    params error, instead of click's boxed usage text."""
     try:
-        app(args)
+        code = app(args, standalone_mode=False)
+    except typer.TyperException as exc:  # click's exceptions derive from it in this Typer
+        if not hasattr(exc, "format_message"):
+            raise
+        ctx = getattr(exc, "ctx", None)
+        hint = f" (see `{ctx.command_path} --help`)" if ctx is not None else ""
+        message = " ".join(exc.format_message().split())
+        sys.stderr.write(f"error: {message}{hint}\n")
+        raise SystemExit(getattr(exc, "exit_code", 2)) from None
     except SystemExit as exc:
         if exc.code not in (0, None):
             raise
+        return
+    if isinstance(code, int) and code != 0:  # typer.Exit(code) without standalone mode
+        raise SystemExit(code)

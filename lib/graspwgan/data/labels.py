@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 
 from graspwgan.baselines.planner import candidate_grasps
+from graspwgan.core.errors import GraspwganError
 from graspwgan.core.grasp import GRASP_TYPES, grasp_type_index
 from graspwgan.core.params import Params
 from graspwgan.core.progress import track
@@ -46,6 +47,19 @@ def planner_labels(objects: list[PrimitiveObject], planner_cfg, progress: bool =
         grasps.append(np.stack([c.grasp for c in candidates]))
         scores.append(np.array([c.score for c in candidates]))
     return labels_table(ids, grasps, scores, source="planner")
+
+
+class NoLabelsError(GraspwganError):
+    """A labelling stage found no grasp at all: training on it would fail later, further away
+    from the cause."""
+
+
+def require_labels(labels: pd.DataFrame, stage: str, n_objects: int, why: str) -> pd.DataFrame:
+    """`labels` if it has a row; else NoLabelsError saying what produced nothing."""
+    if len(labels) == 0:
+        raise NoLabelsError(f"{stage}: no grasp label for any of the {n_objects} training "
+                            f"objects ({why}), so there is nothing to train on")
+    return labels
 
 
 def keep_top_k(labels: pd.DataFrame, k: int) -> pd.DataFrame:
@@ -109,10 +123,14 @@ def primitive_labels(train: list[PrimitiveObject], params: Params
     (only those that lift in simulation, with `sim_filter`); and the filter's statistics
     (params sections: label_primitives, planner, simulation, hand)."""
     cfg, sim_cfg, hand_cfg = params.label_primitives, params.simulation, params.hand
-    candidates = planner_labels(train, params.planner)
+    candidates = require_labels(planner_labels(train, params.planner), "label_primitives",
+                                len(train), "the planner declines every one: wider than "
+                                "every grip, or no training objects")
     stats: dict = {"sim_filter": cfg.sim_filter, "objects": len(train)}
     if not cfg.sim_filter:
         return keep_top_k(candidates, cfg.top_k), stats
     labels, trials = filter_by_simulation(train, candidates, cfg.top_k, sim_cfg, hand_cfg)
     stats.update(filter_stats(trials, labels, len(train)))
+    require_labels(labels, "label_primitives", len(train),
+                   f"none of their {len(trials)} simulated planner grasps held")
     return labels, stats

@@ -7,7 +7,7 @@ from pathlib import Path
 import pandas as pd
 
 from graspwgan.core.atomic import read_parquet
-from graspwgan.core.errors import ConfigError
+from graspwgan.core.errors import ConfigError, GraspwganError
 from graspwgan.core.params import DATASETS
 from graspwgan.objects.primitives import objects_from_table as primitive_objects
 from graspwgan.objects.ycb import objects_from_table as ycb_objects
@@ -26,6 +26,13 @@ def load_objects(dataset: str, table: pd.DataFrame, data_dir: str | Path = "data
 
 
 def load_split(dataset: str, split: str, data_dir: str | Path = "data") -> list[SceneObject]:
-    """Scene objects of one split ("train" | "test") of `data/<dataset>/objects.parquet`."""
-    table = read_parquet(Path(data_dir) / dataset / "objects.parquet", f"{dataset} objects table")
-    return load_objects(dataset, table[table["split"] == split], data_dir)
+    """Scene objects of one split ("train" | "test") of `data/<dataset>/objects.parquet`; an
+    empty split is an error naming the table (every caller would fail later, or report on
+    nothing)."""
+    path = Path(data_dir) / dataset / "objects.parquet"
+    table = read_parquet(path, f"{dataset} objects table")
+    rows = table[table["split"] == split]
+    if len(rows) == 0:
+        counts = table["split"].value_counts().to_dict() if "split" in table else {}
+        raise GraspwganError(f"{path}: no {split} objects (splits there: {counts or 'none'})")
+    return load_objects(dataset, rows, data_dir)

@@ -9,6 +9,7 @@ __getattr__, __dir__, __all__ = attach(__name__, {
     "tables": ["markdown_grid", "rate_cells", "wilson_interval"],
     "table1": ["evaluate_primitives", "table1_markdown", "table1_metrics"],
     "ycb": ["evaluate_ycb", "ycb_markdown", "ycb_metrics"],
+    "own": ["evaluate_own"],
     "latent": ["latent_study"],
     "render": ["render_trial"],
     "replay": ["replay_trial", "stored_trial"],

@@ -209,8 +209,9 @@ def ycb_metrics(scenes: pd.DataFrame, timing: dict[str, float]) -> dict:
 
 
 def ycb_markdown(trials: pd.DataFrame, scenes: pd.DataFrame, timing: dict[str, float],
-                 cfg: EvaluateYcbConfig) -> str:
-    """reports/ycb.md: best of k and top-1 beside the paper, per object, outcomes, timing."""
+                 cfg: EvaluateYcbConfig, title: str = "YCB", beside_paper: bool = True) -> str:
+    """reports/ycb.md: best of k and top-1 beside the paper, per object, outcomes, timing
+    (`title` and no paper row for a folder of one's own objects, reports/own/<name>.md)."""
     cells = ycb_cells(scenes)
     names = {**METHOD_NAMES, "best_of_k": f"best of {cfg.grasps}", "top1": "top-1",
              "best_of_k_pushed": f"best of {cfg.grasps}, 6 pushes",
@@ -219,14 +220,7 @@ def ycb_markdown(trials: pd.DataFrame, scenes: pd.DataFrame, timing: dict[str, f
                                     values=["best_of_k", "top1"], aggfunc="sum")
     per_object.columns = [f"{m} {k}" for k, m in per_object.columns]
     n_obj = scenes["object_id"].nunique()
-    return "\n".join([
-        f"# YCB — best of {cfg.grasps}", "",
-        f"{n_obj} test objects × {cfg.yaws_per_object} seeded yaws = "
-        f"{len(scenes) // len(METHODS)} scenes per method; every proposed grasp simulated in "
-        "MuJoCo. Cells: success rate (scenes/scenes; 95% Wilson interval). Rows without "
-        "'pushes': protocol 1 (lift and hold, the firm judge); with: protocol 2 (the same "
-        "grasps pushed along ±x, ±y, ±z in turn). Judge: docs/simulation.md.", "",
-        markdown_grid(cells, "metric", "method", names), "",
+    paper = [
         "## Beside the paper (best of 5)", "",
         "| | " + " | ".join(METHOD_NAMES[m] for m in METHODS) + " |",
         "|---" * (len(METHODS) + 1) + "|",
@@ -234,7 +228,16 @@ def ycb_markdown(trials: pd.DataFrame, scenes: pd.DataFrame, timing: dict[str, f
             f"{100 * PAPER[m]:.2f}%" if m in PAPER else "–" for m in METHODS) + " |",
         "| this run | " + " | ".join(
             f"{100 * cells[(cells.metric == 'best_of_k') & (cells.method == m)].rate.iloc[0]:.1f}%"
-            for m in METHODS) + " |", "",
+            for m in METHODS) + " |", ""] if beside_paper else []
+    return "\n".join([
+        f"# {title} — best of {cfg.grasps}", "",
+        f"{n_obj} test objects × {cfg.yaws_per_object} seeded yaws = "
+        f"{len(scenes) // len(METHODS)} scenes per method; every proposed grasp simulated in "
+        "MuJoCo. Cells: success rate (scenes/scenes; 95% Wilson interval). Rows without "
+        "'pushes': protocol 1 (lift and hold, the firm judge); with: protocol 2 (the same "
+        "grasps pushed along ±x, ±y, ±z in turn). Judge: docs/simulation.md.", "",
+        markdown_grid(cells, "metric", "method", names), "",
+        *paper,
         f"## Per object (successful scenes of {cfg.yaws_per_object})", "",
         per_object.to_markdown(), "",
         "## Outcomes of all simulated grasps", "",

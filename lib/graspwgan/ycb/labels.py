@@ -20,7 +20,7 @@ import pandas as pd
 from graspwgan.baselines.ranker import RankerNet, load_ranker
 from graspwgan.core.atomic import read_parquet
 from graspwgan.core.params import LabelConfig, YcbLabelConfig
-from graspwgan.data.labels import labels_table
+from graspwgan.data.labels import labels_table, require_labels
 from graspwgan.ycb.candidates import YcbImages, read_images
 from graspwgan.ycb.ranking import score_candidates, top_k_success
 
@@ -91,8 +91,10 @@ def ycb_labels(cfg: YcbLabelConfig) -> tuple[pd.DataFrame, dict]:
     candidates = read_parquet("data/ycb/candidates.parquet", "YCB candidates")
     labels, stats = ranker_labels(load_ranker("models/ranker.pt"), candidates,
                                   read_images("data/ycb/images.npz"), cfg)
-    if cfg.planned_top_k == 0:
-        return labels, stats
     train_ids = set(candidates.loc[candidates["split"] == "train", "object_id"])
-    return with_planned(labels, stats, read_parquet("data/ycb/plans.parquet", "YCB plans"),
-                        cfg, train_ids)
+    if cfg.planned_top_k > 0:
+        labels, stats = with_planned(labels, stats, read_parquet("data/ycb/plans.parquet",
+                                                                 "YCB plans"), cfg, train_ids)
+    require_labels(labels, "label_ycb", len(train_ids), "no simulated candidate of the ranker "
+                   "or the fitted planner held")
+    return labels, stats
