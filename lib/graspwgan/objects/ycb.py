@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import functools
 import logging
+import shutil
 import tarfile
 import urllib.request
 from dataclasses import dataclass
@@ -286,31 +287,30 @@ def assign_splits(n: int, test_fraction: float, seed: int) -> list[str]:
 
 def prep_ycb(cfg: PrepYcbConfig, out_dir: Path, progress: bool = True
              ) -> tuple[pd.DataFrame, list[tuple[str, str]]]:
-    """Process up to `max_objects` objects (seeded order) into `out_dir`.
+    """Process up to `max_objects` objects (seeded order) into `out_dir`, on `cfg.workers`
+    processes (CoACD and the rest-pose drop hold one core per mesh).
 
     Returns the objects table and the skipped objects as (name, reason). A mesh that cannot be
-    used is skipped with its reason, or stops the stage when `on_error` is ``stop``."""
+    used is skipped with its reason, or stops the stage when `on_error` is ``stop``. Results
+    are taken in the seeded order whatever the worker count, so the table is that of one
+    worker; an object a worker finished beyond `max_objects` is removed again."""
     sources = list_sources(cfg)
-    order = np.random.default_rng(cfg.seed).permutation(len(sources))
-    warm_decompositions([sources[int(i)] for i in order[:cfg.max_objects]], cfg, progress)
+    order = [sources[int(i)] for i in np.random.default_rng(cfg.seed).permutation(len(sources))]
+    jobs = [(src, cfg, out_dir) for src in order]
     rows, skipped = [], []
-    for i in track(order, "prep_ycb", total=len(sources), enabled=progress):
+    results = map_in_processes(_prepare_source, jobs, cfg.workers)
+    for src, (row, why) in track(zip(order, results, strict=True), "prep_ycb",
+                                 total=len(order), enabled=progress):
         if len(rows) >= cfg.max_objects:
             break
-        src = sources[int(i)]
-        try:
-            if src.source == "download":
-                download_object(src.name, Path(cfg.root), cfg.download_url)
-            rows.append(process_object(src, cfg, out_dir))
-        except SkipObject as exc:
-            skipped.append((src.name, str(exc)))
-        except MeshError as exc:
-            if cfg.on_error == "stop":
-                raise
-            skipped.append((src.name, str(exc)))
-        if skipped and skipped[-1][0] == src.name:
-            console.print(f"[yellow]skipped[/yellow] {skipped[-1][1]}")
-            log.info("skipped %s", skipped[-1][1])
+        if row is not None:
+            rows.append(row)
+            continue
+        skipped.append((src.name, why))
+        console.print(f"[yellow]skipped[/yellow] {why}")
+        log.info("skipped %s", why)
+    results.close()  # stops the workers still busy beyond max_objects
+    _remove_unkept(out_dir, {s.name for s in order} - {r["object_id"] for r in rows})
     if not rows:
         more = "; …" if len(skipped) > 3 else ""
         reasons = "; ".join(f"{n}: {r}" for n, r in skipped[:3]) + more
@@ -321,29 +321,28 @@ def prep_ycb(cfg: PrepYcbConfig, out_dir: Path, progress: bool = True
     return df, skipped
 
 
-def warm_decompositions(sources: list[MeshSource], cfg: PrepYcbConfig, progress: bool) -> None:
-    """Fill the decomposition cache on `prep_ycb.workers` processes before the sequential pass.
-
-    CoACD holds one core per mesh and is most of a fresh clone's prep time; the pass that
-    follows reads every decomposition from the cache, so the objects and their order are those
-    of a one-worker run. Meshes that fail here are left to that pass, which reports them."""
-    todo = [(s, cfg) for s in sources if s.path.is_file()]
-    if cfg.workers <= 1 or not todo:
-        return
-    for _ in track(map_in_processes(_decompose_source, todo, cfg.workers),
-                   "prep_ycb: convex decomposition", total=len(todo), enabled=progress):
-        pass
-
-
-def _decompose_source(job: tuple[MeshSource, PrepYcbConfig]) -> bool:
-    src, cfg = job
+def _prepare_source(job: tuple[MeshSource, PrepYcbConfig, Path]) -> tuple[dict | None, str]:
+    """(row, "") for a usable object, (None, why) for one to skip; a MeshError with
+    `on_error: stop` propagates and stops prep_ycb."""
+    src, cfg, out_dir = job
     try:
-        mesh = load_mesh(src.path, cfg.min_extent, cfg.max_extent, cfg.scale)
-        _check_graspable(src.name, np.sort(mesh.extents), cfg)
-    except GraspwganError:
-        return False
-    decompose(mesh, cfg.decomposition, cfg.cache_dir, src.name)
-    return True
+        if src.source == "download":
+            download_object(src.name, Path(cfg.root), cfg.download_url)
+        return process_object(src, cfg, out_dir), ""
+    except SkipObject as exc:
+        return None, str(exc)
+    except MeshError as exc:
+        if cfg.on_error == "stop":
+            raise
+        return None, str(exc)
+
+
+def _remove_unkept(out_dir: Path, names: set[str]) -> None:
+    """Remove what a worker wrote for objects that are not in the table (beyond max_objects,
+    or skipped after their folder was made)."""
+    for name in names:
+        if (out_dir / name).is_dir():
+            shutil.rmtree(out_dir / name)
 
 
 YCB_COLUMNS = ["object_id", "name", "source", "source_path", "shape", "size_x", "size_y",
