@@ -31,6 +31,15 @@ evaluate_trials([box] * 400, [grasps[i % len(grasps)] for i in range(400)], None
                 p.simulation, p.hand, workers=2)
 """
 
+POOL = """
+import time
+from graspwgan.core.lifetime import exit_on_sigterm
+from graspwgan.core.pool import map_in_processes
+
+exit_on_sigterm()
+list(map_in_processes(time.sleep, [60.0] * 4, 2))
+"""
+
 SLEEPER = """
 import time, typer
 from graspwgan.core.runner import run_app
@@ -86,9 +95,10 @@ def _wait(condition, seconds: float) -> bool:
     return condition()
 
 
+@pytest.mark.parametrize("script", [EVALUATE, POOL], ids=["trial-engine", "process-pool"])
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
-def test_killing_the_main_process_leaves_no_worker(sig: int) -> None:
-    proc = subprocess.Popen([sys.executable, "-c", EVALUATE], cwd=REPO)
+def test_killing_the_main_process_leaves_no_worker(sig: int, script: str) -> None:
+    proc = subprocess.Popen([sys.executable, "-c", script], cwd=REPO)
     try:
         assert _wait(lambda: len(_descendants(proc.pid)) >= 3, 60), "workers never started"
         time.sleep(1.0)  # the workers are simulating
@@ -113,3 +123,41 @@ def test_a_stage_under_dvc_ends_when_its_parent_dies() -> None:
         assert _wait(lambda: not _alive(child), 10), "the stage outlived its parent"
     finally:
         parent.kill()
+
+
+DVC_STAGE_SCRIPT = """
+import pathlib, time, typer
+from graspwgan.core.runner import run_app
+app = typer.Typer()
+@app.command()
+def main() -> None:
+    pathlib.Path("started").write_text("yes")
+    time.sleep(60)
+    pathlib.Path("out.txt").write_text("written after DVC died")
+run_app(app, [])
+"""
+
+
+def test_killing_dvc_repro_ends_the_stage_it_runs(tmp_path: Path) -> None:
+    """A real `dvc repro` killed with SIGKILL: its stage ends too and writes nothing after."""
+    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
+           "DVC_NO_ANALYTICS": "1"}
+    (tmp_path / "stage.py").write_text(DVC_STAGE_SCRIPT)
+    (tmp_path / "dvc.yaml").write_text("stages:\n  slow:\n    cmd: python stage.py\n"
+                                       "    deps: [stage.py]\n    outs: [out.txt]\n")
+    for cmd in (["git", "init", "-q"], [sys.executable, "-m", "dvc", "init", "-q"]):
+        subprocess.run(cmd, cwd=tmp_path, env=env, check=True, capture_output=True)
+    dvc = subprocess.Popen([sys.executable, "-m", "dvc", "repro"], cwd=tmp_path, env=env,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        assert _wait(lambda: (tmp_path / "started").is_file(), 60), "the stage never started"
+        family = _descendants(dvc.pid)
+        assert family, "no stage process under dvc"
+        dvc.kill()
+        dvc.wait(10)
+        assert _wait(lambda: not any(_alive(p) for p in family), 10), \
+            f"survivors: {[p for p in family if _alive(p)]}"
+        time.sleep(1.0)
+        assert not (tmp_path / "out.txt").exists()
+    finally:
+        dvc.kill()
