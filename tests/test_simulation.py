@@ -21,7 +21,7 @@ from graspwgan.core.rotations import quat_canonical, quat_to_mat
 from graspwgan.scene.spec import PrimitiveObject
 from graspwgan.sim.engine import CRASH_ONCE_ENV, evaluate_trials
 from graspwgan.sim.hand import HandIndex, compile_hand_scene
-from graspwgan.sim.trial import run_trial
+from graspwgan.sim.trial import grasp_type_name, run_trial
 from tests.conftest import PARAMS
 
 TOP_K = load_section(PARAMS, "label_primitives", LabelConfig).top_k
@@ -170,6 +170,16 @@ def test_invalid_grasps_are_not_simulated(cfgs, box_grasp, change):
     out = run_trial(BOX, g, cfgs[0], cfgs[1])
     assert (out.reason, out.sim_time) == ("invalid_grasp", 0.0)
     assert out.detail
+
+
+def test_a_method_that_proposes_no_grasp_counts_for_no_grasp_type(cfgs, box_grasp):
+    """A NaN stand-in grasp (a planner that declines the object) is `none`, not the type an
+    argmax of NaNs would pick (two_finger_precision), so per-type rates stay honest."""
+    no_grasp = np.full(11, np.nan)
+    records = evaluate_trials([BOX, BOX], np.stack([box_grasp, no_grasp]), None, cfgs[1],
+                              cfgs[0], workers=1)
+    assert records["grasp_type"].tolist() == [grasp_type_name(box_grasp), "none"]
+    assert records["reason"].iloc[1] == "invalid_grasp"
 
 
 def test_random_grasps_rarely_succeed(cfgs):

@@ -12,6 +12,7 @@ import pandas as pd
 from graspwgan.core.grasp import GRASP_TYPES
 from graspwgan.plots.canvas import pyplot, save_figure
 from graspwgan.reports.tables import wilson_interval
+from graspwgan.sim.engine import NO_GRASP
 from graspwgan.sim.trial import REASONS
 
 FAILURE_COLOURS = ("tab:orange", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:gray",
@@ -105,11 +106,11 @@ def type_confusion(records: pd.DataFrame, path: str | Path, label_method: str = 
     by = records.pivot_table(index="object_id", columns="method", values="grasp_type",
                              aggfunc="first")
     pairs = by[[label_method, generated_method]].dropna()
-    labels = [*GRASP_TYPES, "invalid"]
+    labels = [*GRASP_TYPES, NO_GRASP]
     matrix = pd.crosstab(pairs[label_method], pairs[generated_method]).reindex(
         index=labels, columns=labels, fill_value=0)
-    shown = [*GRASP_TYPES] + (["invalid"] if matrix.loc["invalid"].sum()
-                              + matrix["invalid"].sum() > 0 else [])
+    shown = [*GRASP_TYPES] + ([NO_GRASP] if matrix.loc[NO_GRASP].sum()
+                              + matrix[NO_GRASP].sum() > 0 else [])
     matrix = matrix.loc[shown, shown]  # every type, so an unused one shows as an empty line
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(1.3 * len(matrix.columns) + 2.5, 1.0 * len(matrix) + 1.8))

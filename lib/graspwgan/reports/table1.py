@@ -25,7 +25,7 @@ from graspwgan.reports.coverage import ObjectSets, coverage_metrics, single_gras
 from graspwgan.reports.tables import PROTOCOLS, firmness, markdown_grid, rate_cells, reason_counts
 from graspwgan.scene.depth import DepthRenderer
 from graspwgan.scene.spec import PrimitiveObject
-from graspwgan.sim.engine import evaluate_trials, simulate_table
+from graspwgan.sim.engine import NO_GRASP, evaluate_trials, simulate_table
 
 METHODS = ("baseline", "baseline_fitting", "gan")
 METHOD_NAMES = {"baseline": "Baseline", "baseline_fitting": "Baseline with fitting",
@@ -120,7 +120,7 @@ def table1_cells(records: pd.DataFrame) -> pd.DataFrame:
 
 def type_cells(records: pd.DataFrame) -> pd.DataFrame:
     """Success per grasp type (and total) per method: what the paper did not report."""
-    present = [t for t in GRASP_TYPES if t in set(records["grasp_type"])]
+    present = [t for t in (*GRASP_TYPES, NO_GRASP) if t in set(records["grasp_type"])]
     return rate_cells(records, "grasp_type", "method", row_order=present,
                       column_order=list(METHODS))
 

@@ -27,6 +27,7 @@ import numpy as np
 import pandas as pd
 
 from graspwgan.core.errors import WorkerPoolError
+from graspwgan.core.grasp import GRASP_TYPES
 from graspwgan.core.lifetime import die_with_parent
 from graspwgan.core.params import HandConfig, SimulationConfig
 from graspwgan.core.progress import make_progress
@@ -41,13 +42,24 @@ Task = tuple[int, SceneObject, np.ndarray, float]
 CRASH_ONCE_ENV = "GRASPWGAN_TEST_CRASH_ONCE"
 
 
+NO_GRASP = "none"  # the grasp_type of a method's "no grasp" (a NaN stand-in), never a type
+
+
+def type_label(grasp: np.ndarray) -> str:
+    """The grasp type's name; `NO_GRASP` when the type part is not finite (the NaN grasp a
+    method stands in when it proposes nothing), so such a trial never counts for a type
+    (argmax of NaNs would call it two_finger_precision); "invalid" for a malformed vector."""
+    g = np.asarray(grasp, dtype=np.float64).ravel()
+    if g.shape != (len(GRASP_TYPES) + 7,):
+        return "invalid"
+    if not np.all(np.isfinite(g[7:])):
+        return NO_GRASP
+    return grasp_type_name(g)
+
+
 def _record(index: int, obj: SceneObject, grasp: np.ndarray, out: TrialOutcome) -> dict:
-    try:
-        gtype = grasp_type_name(grasp)
-    except (ValueError, IndexError):
-        gtype = "invalid"
-    return {"trial": index, "object_id": obj.object_id, "shape": obj.shape, "grasp_type": gtype,
-            **out.as_dict()}
+    return {"trial": index, "object_id": obj.object_id, "shape": obj.shape,
+            "grasp_type": type_label(grasp), **out.as_dict()}
 
 
 def _run_chunk(tasks: list[Task], hand_cfg: HandConfig, cfg: SimulationConfig) -> list[dict]:
