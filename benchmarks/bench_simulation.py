@@ -24,6 +24,7 @@ from graspwgan.core.params import (
     PrimitivesConfig,
     SimulationConfig,
 )
+from graspwgan.core.pool import map_in_processes
 from graspwgan.core.rotations import quat_canonical
 from graspwgan.objects.primitives import objects_from_table, sample_primitives
 from graspwgan.sim.engine import evaluate_trials
@@ -32,7 +33,7 @@ from graspwgan.sim.trial import Trial, compiled_model
 TOP_K = load_section("params.yaml", "label_primitives", LabelConfig).top_k
 
 
-def step_rate(obj, grasp, hand: HandConfig, sim: SimulationConfig, steps: int = 3000) -> float:
+def step_rate(obj, grasp, hand: HandConfig, sim: SimulationConfig, steps: int = 20000) -> float:
     """mj_step/s of the hand-and-object model with the object held (6-10 active contacts)."""
     trial = Trial(compiled_model(obj, 0.0, hand), grasp, sim)
     trial._place()
@@ -41,6 +42,10 @@ def step_rate(obj, grasp, hand: HandConfig, sim: SimulationConfig, steps: int = 
     t0 = time.perf_counter()
     mujoco.mj_step(trial.m, trial.d, nstep=steps)
     return steps / (time.perf_counter() - t0)
+
+
+def _step_rate_job(job) -> float:
+    return step_rate(*job)
 
 
 def trial_timestep(obj, hand: HandConfig) -> float:
@@ -69,7 +74,9 @@ def main() -> None:
     objs, grasps = [o for o, _ in pairs], np.array([g for _, g in pairs])
 
     rate = step_rate(objs[0], grasps[0], hand, sim)
-    print(f"bare mj_step, object grasped: {rate:,.0f} steps/s/core")
+    both = list(map_in_processes(_step_rate_job, [(objs[0], grasps[0], hand, sim)] * 2, 2))
+    print(f"bare mj_step, object grasped: {rate:,.0f} steps/s/core alone; "
+          f"{min(both):,.0f} and {max(both):,.0f} with both cores stepping at once")
 
     n = min(args.speed_trials, len(objs))
     one, t1 = timed(objs[:n], grasps[:n], sim, hand, 1)
@@ -77,11 +84,14 @@ def main() -> None:
     assert one.equals(two), "1 and 2 workers disagree"
     steps = float(one.sim_time.mean()) / trial_timestep(objs[0], hand)
     bound = rate / steps  # trials/s one core could reach if it only stepped the physics
+    shared = sum(both) / steps  # what two cores stepping at once could reach
     print(f"{n} trials, mean {steps:.0f} physics steps a trial: bound {bound:.1f} trials/s on "
-          f"1 core, {2 * bound:.1f} on 2")
+          f"1 core, {2 * bound:.1f} on 2 (2 x the lone rate), {shared:.1f} on 2 (both cores "
+          "stepping at once)")
     print(f"1 worker {n / t1:.1f} trials/s ({n / t1 / bound:.0%} of its bound), 2 workers "
-          f"{n / t2:.1f} trials/s ({n / t2 / (2 * bound):.0%} of its bound, incl. process "
-          f"start), speed-up {t1 / t2:.2f}x; records identical")
+          f"{n / t2:.1f} trials/s ({n / t2 / (2 * bound):.0%} of 2 x the lone bound, "
+          f"{n / t2 / shared:.0%} of the shared one; process start included), speed-up "
+          f"{t1 / t2:.2f}x; records identical")
     full, tf = timed(objs, grasps, sim, hand, 2)
     print(f"all {len(objs)} planner trials on 2 workers: {tf:.1f} s ({len(objs) / tf:.1f}/s); "
           f"3,000 trials extrapolated: {3000 / (len(objs) / tf):.0f} s")

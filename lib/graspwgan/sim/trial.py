@@ -116,6 +116,19 @@ def compiled_model(obj: SceneObject, yaw: float, hand_cfg: HandConfig) -> mujoco
     return compile_hand_scene(obj, hand_cfg, yaw)
 
 
+@functools.lru_cache(maxsize=8)
+def model_index(model: mujoco.MjModel) -> tuple[HandIndex, np.ndarray, np.ndarray, np.ndarray]:
+    """The model's addresses and geom masks (hand, object, colliding hand geoms), looked up
+    once per compiled model rather than once per trial (the trials of an object share it)."""
+    ix = HandIndex.of(model)
+    is_hand = np.zeros(model.ngeom, dtype=bool)
+    is_hand[ix.hand_geoms] = True
+    is_object = np.zeros(model.ngeom, dtype=bool)
+    is_object[ix.object_geoms] = True
+    solid = model.geom_contype[ix.hand_geoms] | model.geom_conaffinity[ix.hand_geoms]
+    return ix, is_hand, is_object, ix.hand_geoms[solid > 0]
+
+
 def run_trial(obj: SceneObject, grasp: np.ndarray, hand_cfg: HandConfig,
               cfg: SimulationConfig, yaw: float = 0.0) -> TrialOutcome:
     """Simulate one grasp of `obj` (rotated by `yaw`); never raises for a bad grasp."""
@@ -153,13 +166,7 @@ class Trial:
     def __init__(self, model: mujoco.MjModel, grasp: np.ndarray, cfg: SimulationConfig):
         self.m, self.cfg = model, cfg
         self.d = mujoco.MjData(model)
-        self.ix = HandIndex.of(model)
-        self.is_hand = np.zeros(model.ngeom, dtype=bool)
-        self.is_hand[self.ix.hand_geoms] = True
-        self.is_object = np.zeros(model.ngeom, dtype=bool)
-        self.is_object[self.ix.object_geoms] = True
-        solid = model.geom_contype[self.ix.hand_geoms] | model.geom_conaffinity[self.ix.hand_geoms]
-        self.solid_hand_geoms = self.ix.hand_geoms[solid > 0]
+        self.ix, self.is_hand, self.is_object, self.solid_hand_geoms = model_index(model)
         self.pre, self.closed = postures(int(grasp_type_index(grasp)))
         self.mount_pos, self.mount_quat = mount_pose_for_palm(self.ix, grasp[POS], grasp[QUAT])
         back = quat_to_mat(grasp[QUAT]) @ np.array([0.0, cfg.approach_distance, 0.0])
