@@ -100,7 +100,10 @@ def test_repro_runs_the_dag_then_nothing(repo):
         "juice_box", "tin"]
     assert "gan" in json.loads((repo / "reports/metrics/own_fixtures.json").read_text())
     figures = sorted(p.name for p in (repo / "reports/plots").glob("*.png"))
-    assert len(figures) == 9 and "ycb_gallery.png" in figures, figures
+    assert len(figures) == 8 and "ycb_gallery.png" in figures, figures
+    _dvc(repo, "plots", "show", "reports/plots", "-o", "plots_html")
+    page = (repo / "plots_html" / "index.html").read_text()
+    assert "<script" not in page and page.count("<img") == 8  # readable offline
     assert _ran(_dvc(repo, "repro")) == set()
 
 

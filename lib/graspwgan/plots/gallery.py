@@ -10,6 +10,7 @@ since a pipeline run must not depend on a display library.
 from __future__ import annotations
 
 import math
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +25,7 @@ from graspwgan.reports.render import GL_HELP, render_frames, verdict
 from graspwgan.scene.spec import SceneObject
 
 SHOWN_MOMENTS = ("held", "end", "lifted", "closed")  # the first of these the trial reached
+CAPTION_WIDTH = 46  # characters a caption line holds under a 3.3-inch picture at size 7
 
 
 def best_grasps(trials: pd.DataFrame, method: str = "gan") -> pd.DataFrame:
@@ -44,7 +46,8 @@ def _picture(obj: SceneObject, row: pd.Series, hand: HandConfig, sim: Simulation
     by_moment = {f.moment: f for f in frames}
     frame = next((by_moment[m] for m in SHOWN_MOMENTS if m in by_moment), frames[-1])
     kind = GRASP_TYPES[int(grasp_type_index(grasp))].replace("_", " ")
-    return frame.image, f"{obj.object_id}\n{kind}: {verdict(outcome)[:48]}"
+    lines = textwrap.wrap(f"{kind}: {verdict(outcome)}", CAPTION_WIDTH)
+    return frame.image, "\n".join([obj.object_id, *lines[:2]])
 
 
 def ycb_gallery(objects: list[SceneObject], trials: pd.DataFrame, hand: HandConfig,
