@@ -178,7 +178,7 @@ prep_ycb:              # stage prep_ycb (graspwgan.objects.ycb, graspwgan.object
   max_grasp_width: 0.12  # m; smallest side above this: wider than the hand opens
   on_error: skip       # skip | stop: what a corrupt or unusable mesh does to the stage
   cache_dir: data/ycb_cache/coacd  # convex decompositions, by mesh content hash + params
-  workers: 2           # processes for the convex decompositions (CoACD holds one core per mesh)
+  workers: 2           # processes preparing objects (CoACD and the rest-pose drop hold one core each)
   decomposition:       # CoACD (~1-30 s per 16k-face mesh with these settings on one core)
     threshold: 0.15    # concavity tolerance; CoACD's default 0.05 gives more, finer parts
     max_parts: 8

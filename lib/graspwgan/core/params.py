@@ -285,7 +285,7 @@ class PrepYcbConfig:
     max_grasp_width: float = field(metadata=bounded(gt=0))  # smallest side above: too big
     on_error: Literal["skip", "stop"]
     cache_dir: str  # convex decompositions, by content hash + parameters
-    workers: int = field(metadata=bounded(ge=1))  # processes for the convex decompositions
+    workers: int = field(metadata=bounded(ge=1))  # processes preparing objects (prep_ycb)
     decomposition: DecompositionConfig
     rest: RestConfig
 

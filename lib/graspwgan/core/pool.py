@@ -3,7 +3,9 @@
 For work outside the trial engine (which has its own pool with retries): e.g. the convex
 decomposition of many meshes, one C++ call per mesh that holds one core. Spawn, not fork (MuJoCo,
 torch and CoACD hold threads a fork would copy half-way); each worker dies with its parent
-(`graspwgan.core.lifetime`); an interrupt terminates the workers instead of waiting for them.
+(`graspwgan.core.lifetime`); an interrupt terminates the workers instead of waiting for them,
+while a caller that stops iterating early lets the jobs already running finish (so nothing is
+written after it returns) and drops the rest.
 Results come back in the order of the items, so the caller's output does not depend on the
 worker count.
 """
@@ -40,7 +42,10 @@ def map_in_processes(fn: Callable[[Item], Result], items: Iterable[Item], worker
                                initializer=_init, initargs=(os.getpid(),))
     try:
         yield from pool.map(fn, items)
-    except BaseException:
+    except GeneratorExit:  # the caller took what it needed: finish the running jobs, drop the rest
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    except BaseException:  # an error, Ctrl-C or SIGTERM: stop now
         for process in set(mp.active_children()) - before:
             process.terminate()
         pool.shutdown(wait=False, cancel_futures=True)
