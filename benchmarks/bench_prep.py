@@ -1,6 +1,6 @@
-"""prep_ycb's convex decomposition on 1 and 2 worker processes, side by side in one run, each
-from an empty cache: wall time of the whole prep (decomposition, rest pose, mesh export) and
-whether the two objects tables and part files are identical.
+"""prep_ycb on 1 and 2 worker processes, side by side in one run, each from an empty cache:
+wall time of the whole prep (decomposition, rest pose, mesh export) and whether the two
+objects tables and part files are identical.
 
     python benchmarks/bench_prep.py [--objects 16] [--params params.yaml]
 """

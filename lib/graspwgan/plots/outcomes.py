@@ -11,7 +11,7 @@ import pandas as pd
 
 from graspwgan.core.grasp import GRASP_TYPES
 from graspwgan.plots.canvas import pyplot, save_figure
-from graspwgan.reports.tables import wilson_interval
+from graspwgan.reports.tables import PROTOCOLS, wilson_interval
 from graspwgan.sim.engine import NO_GRASP
 from graspwgan.sim.trial import REASONS
 
@@ -20,8 +20,6 @@ FAILURE_COLOURS = ("tab:orange", "tab:red", "tab:purple", "tab:brown", "tab:pink
 # One colour per outcome in every figure: firm in green, pushed out pale green, then REASONS.
 OUTCOME_COLOURS = {"success": "tab:green", "pushed out": "#a6d96a",
                    **dict(zip(REASONS, FAILURE_COLOURS, strict=True))}
-PROTOCOLS = (("success", "firm judge (lift and hold)"),
-             ("disturb_success", "with pushes (+-x, +-y, +-z)"))
 
 
 def object_width(objects: pd.DataFrame) -> pd.Series:
@@ -45,7 +43,7 @@ def success_by_width(records: pd.DataFrame, objects: pd.DataFrame, names: dict[s
     centres = 100 * (edges[:-1] + edges[1:]) / 2
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), sharey=True)
-    for ax, (column, label) in zip(axes, PROTOCOLS, strict=True):
+    for ax, (column, label) in zip(axes, PROTOCOLS.items(), strict=True):
         for k, method in enumerate(m for m in names if m in set(df["method"])):
             rows = df[df["method"] == method]
             counts = rows.groupby("bin")[column].agg(["sum", "count"]).reindex(
