@@ -13,6 +13,7 @@ from graspwgan.core.params import Params
 from graspwgan.core.progress import summary
 from graspwgan.core.runner import run_app
 from graspwgan.gan.sampling import load_generator
+from graspwgan.objects.ycb import write_skipped
 from graspwgan.reports.own import evaluate_own
 from graspwgan.reports.ycb import METHODS, ycb_cells, ycb_markdown, ycb_metrics
 
@@ -32,8 +33,7 @@ def main(name: str = typer.Option(..., help="the own_objects entry of params.yam
     data = Path("data") / "own" / name
     with atomic_dir(data / "meshes") as meshes:
         result = evaluate_own(name, p, generator, ranker, meshes)
-        write_text("\n".join(["object\treason", *(f"{n}\t{r}" for n, r in result.skipped)])
-                   + "\n", meshes / "skipped.tsv")
+        write_skipped(result.skipped, meshes)
     write_parquet(result.objects, data / "objects.parquet")
     trials = result.trials.assign(grasp=[np.asarray(g).tolist() for g in result.trials["grasp"]])
     write_parquet(trials, data / "trials.parquet")

@@ -5,11 +5,11 @@ from pathlib import Path
 
 import typer
 
-from graspwgan.core.atomic import atomic_dir, write_parquet, write_text
+from graspwgan.core.atomic import atomic_dir, write_parquet
 from graspwgan.core.params import Params
 from graspwgan.core.progress import summary
 from graspwgan.core.runner import run_app
-from graspwgan.objects.ycb import prep_ycb
+from graspwgan.objects.ycb import prep_ycb, write_skipped
 
 app = typer.Typer(add_completion=False)
 
@@ -21,8 +21,7 @@ def main(params: Path = Path("params.yaml"), out: Path = Path("data/ycb/objects.
     start = time.perf_counter()
     with atomic_dir(meshes) as tmp:
         objects, skipped = prep_ycb(cfg, tmp)
-        lines = ["object\treason", *(f"{n}\t{r}" for n, r in skipped)]
-        write_text("\n".join(lines) + "\n", tmp / "skipped.tsv")
+        write_skipped(skipped, tmp)
     write_parquet(objects, out)
     seconds = time.perf_counter() - start
     counts = objects["split"].value_counts().to_dict() if len(objects) else {}

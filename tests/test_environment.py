@@ -14,15 +14,22 @@ def _normal(name: str) -> str:
     return re.sub(r"[-_.]+", "-", name).lower()
 
 
-def locked_versions() -> dict[str, str]:
-    out = {}
-    for line in (REPO / "requirements.lock").read_text().splitlines():
+def locked_entries() -> dict[str, tuple[str, list[str]]]:
+    """Each pin of requirements.lock: normalised name → (version, its sha256 hashes)."""
+    out: dict[str, tuple[str, list[str]]] = {}
+    text = (REPO / "requirements.lock").read_text().replace("\\\n", " ")
+    for line in text.splitlines():
         line = line.split("#")[0].strip()
         if line:
-            name, _, version = line.partition("==")
-            assert version, f"requirements.lock: {line!r} is not an exact pin (name==version)"
-            out[_normal(name)] = version
+            pin, *options = line.split()
+            name, _, version = pin.partition("==")
+            assert version, f"requirements.lock: {pin!r} is not an exact pin (name==version)"
+            out[_normal(name)] = (version, [o.removeprefix("--hash=sha256:") for o in options])
     return out
+
+
+def locked_versions() -> dict[str, str]:
+    return {name: version for name, (version, _) in locked_entries().items()}
 
 
 def test_installed_versions_match_the_lock() -> None:
@@ -31,6 +38,13 @@ def test_installed_versions_match_the_lock() -> None:
              if installed.get(n) != v}
     assert not wrong, ("installed versions differ from requirements.lock (locked, installed): "
                        f"{wrong}; reinstall with `make clean install`")
+
+
+def test_every_pin_has_file_hashes() -> None:
+    """`make` installs with --require-hashes: a pin without hashes would stop the install."""
+    bad = [n for n, (_, hashes) in locked_entries().items()
+           if not hashes or not all(re.fullmatch(r"[0-9a-f]{64}", h) for h in hashes)]
+    assert not bad, f"requirements.lock: pins without sha256 hashes: {bad}; run `make lock`"
 
 
 def test_the_lock_pins_the_physics_and_numerics() -> None:

@@ -138,10 +138,15 @@ run_app(app, [])
 """
 
 
-def test_killing_dvc_repro_ends_the_stage_it_runs(tmp_path: Path) -> None:
-    """A real `dvc repro` killed with SIGKILL: its stage ends too and writes nothing after."""
+@pytest.mark.parametrize("shell", ["/bin/sh", "/bin/bash"])
+def test_killing_dvc_repro_ends_the_stage_it_runs(tmp_path: Path, shell: str) -> None:
+    """A real `dvc repro` killed with SIGKILL: its stage ends too and writes nothing after.
+    DVC runs the stage through `$SHELL -c`; bash execs the command, dash (/bin/sh on Debian,
+    DVC's default without SHELL) stays in between as the stage's parent."""
+    if not Path(shell).exists():
+        pytest.skip(f"no {shell}")
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
-           "DVC_NO_ANALYTICS": "1"}
+           "DVC_NO_ANALYTICS": "1", "SHELL": shell}
     (tmp_path / "stage.py").write_text(DVC_STAGE_SCRIPT)
     (tmp_path / "dvc.yaml").write_text("stages:\n  slow:\n    cmd: python stage.py\n"
                                        "    deps: [stage.py]\n    outs: [out.txt]\n")

@@ -16,6 +16,7 @@ from conftest import PARAMS, REPO
 from typer.testing import CliRunner
 
 from graspwgan.cli import app
+from graspwgan.core.atomic import output_set
 from graspwgan.core.config import load_section
 from graspwgan.core.grasp import make_grasp, validation_error
 from graspwgan.core.params import ModelConfig, TrainConfig
@@ -224,6 +225,30 @@ def test_resume_continues_bit_for_bit(toy_dir: Path, tmp_path: Path) -> None:
     assert metrics["step"] == 1 and "wasserstein" in metrics["train"]
     tsv = tmp_path / "live" / "plots" / "metrics" / "train" / "critic_loss.tsv"
     assert len(tsv.read_text().splitlines()) == 3  # header + 2 epochs
+
+
+def test_a_failed_stage_keeps_the_old_training_curves(toy_dir: Path, tmp_path: Path) -> None:
+    """DVCLive writes beside the curves while training runs; they land with the stage's other
+    outputs, so a stage that fails later leaves the old curves beside the old models."""
+    live = tmp_path / "live"
+    train(dataset(toy_dir, TRAIN), MODEL, TRAIN, DEPTH, tmp_path / "first", live_dir=live)
+    before = {p: p.read_bytes() for p in live.rglob("*") if p.is_file()}
+    watched: list[bool] = []
+
+    def watch(epoch: int, _: dict) -> None:
+        watched.append((tmp_path / ".live.running" / "metrics.json").is_file())
+
+    two = dataclasses.replace(TRAIN, epochs=2)
+    with pytest.raises(RuntimeError, match="a later output"), output_set():
+        train(dataset(toy_dir, two), MODEL, two, DEPTH, tmp_path / "second", live_dir=live,
+              on_epoch=watch)
+        raise RuntimeError("a later output failed")
+    assert watched == [True, True]
+    assert {p: p.read_bytes() for p in live.rglob("*") if p.is_file()} == before
+    with output_set():
+        train(dataset(toy_dir, two), MODEL, two, DEPTH, tmp_path / "second", live_dir=live)
+    assert json.loads((live / "metrics.json").read_text())["step"] == 1
+    assert not (tmp_path / ".live.running").exists()
 
 
 def test_interrupted_run_with_decay_and_average_resumes_bit_for_bit(toy_dir: Path,

@@ -68,6 +68,12 @@ def _finish(tmp: Path, final: Path, now: bool = False) -> None:
     os.replace(tmp, final)
 
 
+def place_dir(staging: str | Path, path: str | Path) -> None:
+    """Move a folder another library wrote at `staging` into place as `path`, at the end of
+    the open output set like every other output (DVCLive's curves, which it writes as it goes)."""
+    _finish(Path(staging), Path(path))
+
+
 def _remove(tmp: Path) -> None:
     if tmp.is_dir():
         shutil.rmtree(tmp)

@@ -2,7 +2,10 @@
 stage run by DVC dies with DVC.
 
 Linux gets the kernel's parent-death signal (`prctl(PR_SET_PDEATHSIG)`); everywhere a daemon
-thread also polls the parent id once a second, for systems without prctl. A stage turns SIGTERM
+thread also polls the parent id once a second, for systems without prctl. DVC starts a stage
+through `$SHELL -c`, and a shell that does not `exec` its last command (dash, DVC's default when
+`SHELL` is unset) stays in between and outlives DVC; so a stage watches its nearest ancestor
+that is not a shell (`die_with_owner`). A stage turns SIGTERM
 into a normal exit (`SystemExit`), so its `finally` blocks run: temporary outputs are removed
 and the worker pool is shut down, and nothing half-written is left behind.
 """
@@ -15,6 +18,7 @@ import signal
 import sys
 import threading
 import time
+from pathlib import Path
 
 PR_SET_PDEATHSIG = 1
 
@@ -37,6 +41,57 @@ def die_with_parent(sig: int = signal.SIGTERM, parent: int | None = None) -> Non
 
 def _watch(parent: int, sig: int) -> None:
     while os.getppid() == parent:
+        time.sleep(1.0)
+    os.kill(os.getpid(), sig)
+
+
+SHELLS = frozenset({"sh", "ash", "dash", "bash", "zsh", "ksh", "mksh", "fish", "busybox"})
+
+
+def die_with_owner(sig: int = signal.SIGTERM) -> None:
+    """`die_with_parent`, and also `sig` when the first ancestor that is not a shell dies: the
+    process that ran `sh -c <this command>` (DVC, for a stage), not the shell in between."""
+    die_with_parent(sig)
+    owner = _owner_through_shells(os.getppid())
+    if owner is not None and owner != os.getppid():
+        started = _start_time(owner)
+        threading.Thread(target=_watch_owner, args=(owner, started, sig), daemon=True,
+                         name="owner-watch").start()
+
+
+def _owner_through_shells(pid: int) -> int | None:
+    """The first process from `pid` upwards whose name is not a shell's (None without /proc)."""
+    while pid > 1:
+        name, parent = _name_and_parent(pid)
+        if name is None:
+            return None
+        if name not in SHELLS:
+            return pid
+        pid = parent
+    return None
+
+
+def _name_and_parent(pid: int) -> tuple[str | None, int]:
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return None, 0
+    name, rest = stat[stat.index("(") + 1:stat.rindex(")")], stat[stat.rindex(")") + 2:]
+    return name, int(rest.split()[1])
+
+
+def _start_time(pid: int) -> str | None:
+    """The process's start time in clock ticks, so a reused pid is not taken for the owner;
+    None once it has ended (a zombie has ended too)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+    return None if fields[0] in ("Z", "X") else fields[19]
+
+
+def _watch_owner(owner: int, started: str | None, sig: int) -> None:
+    while _start_time(owner) == started:
         time.sleep(1.0)
     os.kill(os.getpid(), sig)
 

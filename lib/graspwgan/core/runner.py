@@ -6,7 +6,8 @@ Known errors are `GraspwganError` and the OS errors of a missing or unwritable f
 messages already name the file. Anything else is a bug and keeps its traceback.
 
 SIGTERM ends a command like an error would, cleanup included; a stage that DVC runs (DVC sets
-`DVC_STAGE`) also ends when DVC dies, so `kill` of `dvc repro` leaves no stage running on.
+`DVC_STAGE`) also ends when DVC dies, through any shell in between, so `kill` of `dvc repro`
+leaves no stage running on.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import typer
 
 from graspwgan.core.atomic import output_set
 from graspwgan.core.errors import GraspwganError, exit_code
-from graspwgan.core.lifetime import die_with_parent, exit_on_sigterm
+from graspwgan.core.lifetime import die_with_owner, exit_on_sigterm
 from graspwgan.core.outputs import RECOVERY_HINT, check_stage_outputs
 
 DEBUG_ENV = "GRASPWGAN_DEBUG"
@@ -34,7 +35,7 @@ def run_app(app: typer.Typer, argv: list[str] | None = None) -> None:
     stage = os.environ.get("DVC_STAGE")
     try:
         if stage:
-            die_with_parent()
+            die_with_owner()
             check_stage_outputs(stage)
         with output_set():  # a command's outputs land together, or none of them
             _run(app, args)

@@ -38,6 +38,7 @@ import hashlib
 import json
 import math
 import os
+import shutil
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
@@ -46,7 +47,7 @@ from typing import Any
 
 import torch
 
-from graspwgan.core.atomic import read_torch, write_torch
+from graspwgan.core.atomic import place_dir, read_torch, write_torch
 from graspwgan.core.errors import ConfigError, InputFileError, TrainingDivergedError
 from graspwgan.core.params import CameraConfig, ModelConfig, TrainConfig
 from graspwgan.core.threads import torch_threads
@@ -472,19 +473,25 @@ def exported_generator(state: TrainState, data: ShardDataset, cfg: TrainConfig,
 
 
 class _Metrics:
-    """dvclive logging; the lead declares the plots in dvc.yaml, hence dvcyaml=False."""
+    """dvclive logging; the lead declares the plots in dvc.yaml, hence dvcyaml=False.
+
+    DVCLive writes as training goes, into `.<name>.running` beside `live_dir` (watch it
+    there); at the end that folder replaces `live_dir` with the stage's other outputs, so a run
+    that fails leaves the old curves beside the old models. A fresh Live replays the
+    checkpoint's history, so the files always match the weights, even when a run died between
+    logging and checkpointing."""
 
     KEYS = ("critic_loss", "wasserstein", "gradient_penalty", "generator_loss", "best_of_many",
             "nearest_label", "data_wait_fraction", "samples_per_s")
 
     def __init__(self, live_dir: Path | None, history: list[dict[str, float]]) -> None:
-        self.live = None
+        self.live, self.final = None, live_dir
         if live_dir is not None:
             from dvclive import Live
 
-            # A fresh Live replays the checkpoint's history, so the files always match the
-            # weights, even when a run died between logging and checkpointing.
-            self.live = Live(str(live_dir), dvcyaml=False, save_dvc_exp=False)
+            self.staging = live_dir.parent / f".{live_dir.name}.running"
+            shutil.rmtree(self.staging, ignore_errors=True)
+            self.live = Live(str(self.staging), dvcyaml=False, save_dvc_exp=False)
             for metrics in history:
                 self.log(metrics)
 
@@ -499,6 +506,7 @@ class _Metrics:
     def end(self) -> None:
         if self.live is not None:
             self.live.end()
+            place_dir(self.staging, self.final)
 
 
 def train(data: ShardDataset, model_cfg: ModelConfig, train_cfg: TrainConfig,

@@ -34,6 +34,7 @@ import numpy as np
 import pandas as pd
 import trimesh
 
+from graspwgan.core.atomic import write_text
 from graspwgan.core.errors import ConfigError, GraspwganError, MeshError
 from graspwgan.core.params import PrepYcbConfig
 from graspwgan.core.pool import map_in_processes
@@ -283,6 +284,13 @@ def assign_splits(n: int, test_fraction: float, seed: int) -> list[str]:
     split = np.array(["train"] * n, dtype=object)
     split[order[:n_test]] = "test"
     return split.tolist()
+
+
+def write_skipped(skipped: list[tuple[str, str]], meshes_dir: Path) -> None:
+    """`skipped.tsv` beside the prepared meshes: each mesh left out, and why, for the reader
+    who wonders where an object went (prep_ycb and evaluate_own@<name> both write it)."""
+    lines = ["object\treason", *(f"{name}\t{reason}" for name, reason in skipped)]
+    write_text("\n".join(lines) + "\n", meshes_dir / "skipped.tsv")
 
 
 def prep_ycb(cfg: PrepYcbConfig, out_dir: Path, progress: bool = True

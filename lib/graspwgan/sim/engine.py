@@ -27,7 +27,7 @@ import numpy as np
 import pandas as pd
 
 from graspwgan.core.errors import WorkerPoolError
-from graspwgan.core.grasp import GRASP_TYPES
+from graspwgan.core.grasp import GRASP_DIM, TYPE
 from graspwgan.core.lifetime import die_with_parent
 from graspwgan.core.params import HandConfig, SimulationConfig
 from graspwgan.core.progress import make_progress
@@ -50,9 +50,9 @@ def type_label(grasp: np.ndarray) -> str:
     method stands in when it proposes nothing), so such a trial never counts for a type
     (argmax of NaNs would call it two_finger_precision); "invalid" for a malformed vector."""
     g = np.asarray(grasp, dtype=np.float64).ravel()
-    if g.shape != (len(GRASP_TYPES) + 7,):
+    if g.shape != (GRASP_DIM,):
         return "invalid"
-    if not np.all(np.isfinite(g[7:])):
+    if not np.all(np.isfinite(g[TYPE])):
         return NO_GRASP
     return grasp_type_name(g)
 
