@@ -1,10 +1,13 @@
 """Benchmark of the WGAN: training throughput, data-wait share, generation latency/throughput.
 
     python benchmarks/bench_wgan.py [--rows 4096] [--threads 2] [--params params.yaml]
+    python benchmarks/bench_wgan.py --shards data/shards/primitives
 
 Synthetic shards shaped like the real ones (random depth images, valid random grasps) are
-written to a temporary directory; model and train settings come from params.yaml (device
-forced to CPU). Goals: data wait < 10% of training time; >= 10,000 grasps/s generated on CPU.
+written to a temporary directory, or `--shards` trains on real ones (which repeat their
+images: the footprint frame reads each distinct image once); model and train settings come
+from params.yaml (device forced to CPU). Goals: data wait < 10% of training time; >= 10,000
+grasps/s generated on CPU.
 """
 
 from __future__ import annotations
@@ -83,6 +86,8 @@ def main() -> None:
     parser.add_argument("--rows", type=int, default=4096)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--params", type=Path, default=Path("params.yaml"))
+    parser.add_argument("--shards", type=Path, default=None,
+                        help="train on these shards instead of synthetic ones")
     parser.add_argument("--batch-size", type=int, default=None,
                         help="override train.primitives.batch_size (the README's 7,731 "
                              "samples/s were measured at 128)")
@@ -95,9 +100,11 @@ def main() -> None:
         cfg = dataclasses.replace(cfg, batch_size=args.batch_size)
     cam = load_section(args.params, "camera", CameraConfig)
     with tempfile.TemporaryDirectory() as tmp:
-        synthetic_shards(Path(tmp) / "bench", args.rows, args.rows // 4, cam.near, cam.far)
+        shards = args.shards or Path(tmp) / "bench"
+        if args.shards is None:
+            synthetic_shards(shards, args.rows, args.rows // 4, cam.near, cam.far)
         for streaming in (False, True):
-            m = bench_training(Path(tmp) / "bench", model, cfg, cam, streaming)
+            m = bench_training(shards, model, cfg, cam, streaming)
             mode = "streaming shards" if streaming else "in memory"
             print(f"training ({mode}, batch {cfg.batch_size}, n_critic {cfg.n_critic}, "
                   f"{args.threads} threads): {m['samples_per_s']:.0f} samples/s, data wait "

@@ -17,6 +17,7 @@ from graspwgan.gan.batches import ShardDataset
 from graspwgan.gan.heading import (
     HeadingFrame,
     footprint_heading,
+    footprint_headings,
     half_turn_representative,
     turn_about_z,
 )
@@ -40,6 +41,18 @@ def test_box_heading_is_its_long_side_modulo_a_half_turn(camera: CameraConfig) -
     errors = np.degrees([_angle_error(h, y) for h, y in zip(headings, yaws, strict=True)])
     assert all(0.0 <= h < np.pi for h in headings)
     assert np.median(errors) < 0.5 and errors.max() < 6.0, errors  # 9 cm side: the long one
+
+
+def test_repeated_images_are_read_once_with_the_same_headings(camera: CameraConfig) -> None:
+    """A batch that repeats images (as every shard does) gets each image's own heading."""
+    images = np.stack([render_depth(BOX, camera, y) for y in (0.3, 1.1, 2.0)])
+    batch = images[[0, 1, 0, 2, 1, 1, 2]]
+    alone = [footprint_heading(image, camera, 0.004) for image in batch]
+    together = footprint_headings(batch, camera, 0.004)
+    assert together.dtype == np.float32 and len(together) == 7
+    assert np.array_equal(together, np.array(alone, dtype=np.float32))
+    assert len(set(together.tolist())) == 3
+    assert footprint_headings(images[:0], camera, 0.004).shape == (0,)
 
 
 def test_box_heading_turns_with_the_box_whichever_side_is_longer(camera: CameraConfig) -> None:
@@ -105,6 +118,25 @@ def test_a_world_frame_model_file_without_camera_still_loads(tmp_path: Path) -> 
 def test_footprint_frame_needs_a_camera() -> None:
     with pytest.raises(ValueError, match="camera"):
         Generator(dataclasses.replace(MODEL, frame="footprint"), DEPTH)
+
+
+def test_streaming_reads_ahead_and_keeps_headings_without_changing_a_batch(
+        camera: CameraConfig, tmp_path: Path) -> None:
+    """Streaming reads the next epoch's first shard during the last one and measures each
+    shard's headings once; every epoch's batches are still those of a fresh dataset, and
+    equal to the in-memory dataset's rows."""
+    shards = write_toy_shards(tmp_path / "toy", per_image=40, rows_per_shard=30)
+    frame = HeadingFrame("footprint", 0.004, camera)
+    streaming = ShardDataset(shards, 8, 0, 1, frame)
+    assert streaming.streaming and len(streaming.paths) > 2
+    for epoch in (0, 1, 2, 4):  # 3 skipped: the read-ahead of epoch 3 goes unused
+        again = list(streaming.epoch(epoch))
+        fresh = list(ShardDataset(shards, 8, 0, 1, frame).epoch(epoch))
+        assert len(again) == len(fresh) == len(streaming)
+        for a, b in zip(again, fresh, strict=True):
+            for field in ("depth", "grasp", "labels", "heading"):
+                assert np.array_equal(getattr(a, field), getattr(b, field)), (epoch, field)
+            assert np.array_equal(a.heading, frame.headings(a.depth))
 
 
 def test_training_reads_headings_with_the_datasets_frame(camera: CameraConfig,

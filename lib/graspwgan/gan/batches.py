@@ -23,7 +23,7 @@ them (graspwgan.gan.trainer).
 from __future__ import annotations
 
 from collections.abc import Iterator
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -116,15 +116,25 @@ class ShardDataset:
         self.batch_size, self.seed = batch_size, seed
         self.frame = frame if frame is not None and frame.kind != "world" else None
         self._groups = {p: image_groups(p) for p in self.paths}
+        self._headings: dict[Path, np.ndarray] = {}
+        self._reader = ThreadPoolExecutor(max_workers=1, thread_name_prefix="shard-reader")
+        self._ahead: tuple[int, int, Future] | None = None  # (epoch, shard, its reading)
         self.label_set_size = max(int(np.bincount(g).max()) for g in self._groups.values())
         self.streaming = self.num_rows > max_rows_in_memory
         self._arrays = None if self.streaming else self._load_all()
 
     def _load(self, path: Path) -> list[np.ndarray]:
-        """[depth, grasp, labels] of one shard, plus the headings with a heading frame."""
+        """[depth, grasp, labels] of one shard, plus the headings with a heading frame.
+
+        Streaming reads every shard again each epoch; its headings (4 bytes a row, most of
+        a shard's reading time) are kept from the first time instead of measured again."""
         depth, grasp = load_shard(path)
         arrays = [depth, grasp, label_sets(self._groups[path], grasp, self.label_set_size)]
-        return arrays if self.frame is None else [*arrays, self.frame.headings(depth)]
+        if self.frame is None:
+            return arrays
+        if path not in self._headings:
+            self._headings[path] = self.frame.headings(depth)
+        return [*arrays, self._headings[path]]
 
     def _load_all(self) -> list[np.ndarray]:
         parts = [self._load(p) for p in self.paths]
@@ -153,26 +163,42 @@ class ShardDataset:
                 idx = np.sort(order[i * self.batch_size:(i + 1) * self.batch_size])
                 yield self._batch(self._arrays, idx)
         else:
-            yield from self._stream(rng)
+            yield from self._stream(rng, epoch)
 
-    def _stream(self, rng: np.random.Generator) -> Iterator[Batch]:
-        """Shard by shard; the next shard is read in a thread while this one is trained on."""
+    def _stream(self, rng: np.random.Generator, epoch: int) -> Iterator[Batch]:
+        """Shard by shard; the next shard is read in a thread while this one is trained on,
+        and while the last one is, the next epoch's first shard."""
         carry: list[np.ndarray] | None = None
         order = rng.permutation(len(self.paths))
         emitted = 0
-        with ThreadPoolExecutor(max_workers=1) as pool:
-            pending = pool.submit(self._load, self.paths[order[0]])
-            for j in range(len(order)):
-                arrays = pending.result()
-                if j + 1 < len(order):
-                    pending = pool.submit(self._load, self.paths[order[j + 1]])
-                rows = rng.permutation(len(arrays[0]))
-                if carry is None:
-                    carry = [a[:0] for a in arrays]
-                carry = [np.concatenate([c, a[rows]]) for c, a in zip(carry, arrays, strict=True)]
-                n_full = len(carry[0]) // self.batch_size
-                for i in range(n_full):
-                    yield self._batch(carry, slice(i * self.batch_size, (i + 1) * self.batch_size))
-                emitted += n_full
-                carry = [c[n_full * self.batch_size:] for c in carry]
+        pending = self._first_shard(epoch, int(order[0]))
+        for j in range(len(order)):
+            arrays = pending.result()
+            if j + 1 < len(order):
+                pending = self._reader.submit(self._load, self.paths[order[j + 1]])
+            else:
+                self._prefetch_epoch(epoch + 1)
+            rows = rng.permutation(len(arrays[0]))
+            if carry is None:
+                carry = [a[:0] for a in arrays]
+            carry = [np.concatenate([c, a[rows]]) for c, a in zip(carry, arrays, strict=True)]
+            n_full = len(carry[0]) // self.batch_size
+            for i in range(n_full):
+                yield self._batch(carry, slice(i * self.batch_size, (i + 1) * self.batch_size))
+            emitted += n_full
+            carry = [c[n_full * self.batch_size:] for c in carry]
         assert emitted == len(self), "streaming produced a different number of batches"
+
+    def _first_shard(self, epoch: int, shard: int) -> Future:
+        """The epoch's first shard: the one read ahead at the end of the last epoch, if that
+        was this one, or read now."""
+        ahead, self._ahead = self._ahead, None
+        if ahead is not None and ahead[:2] == (epoch, shard):
+            return ahead[2]
+        return self._reader.submit(self._load, self.paths[shard])
+
+    def _prefetch_epoch(self, epoch: int) -> None:
+        """Start reading `epoch`'s first shard (its order is fixed by (seed, epoch)), so an
+        epoch does not begin by waiting for a whole shard."""
+        shard = int(epoch_rng(self.seed, epoch).permutation(len(self.paths))[0])
+        self._ahead = (epoch, shard, self._reader.submit(self._load, self.paths[shard]))

@@ -15,7 +15,7 @@ around the back-projected object points (table points dropped), seen from above.
 the hull edges lie on the box's edges, so this is exact up to the pixel sampling. Of the 50
 default test boxes, 39 are within 0.1°, 48 within 5°, the other two 7° and 15° off (the latter
 3.8 x 3.4 cm); a 9 x 5 cm box over a full turn: median 0°, at most 5° (tests/test_heading.py).
-About 0.5 ms an image on one core. For round footprints it is arbitrary but harmless: their
+About 0.4 ms a distinct image on one core. For round footprints it is arbitrary but harmless: their
 grasps are symmetric about z. It is defined modulo π, so an asymmetric object's grasps jump
 by a half turn in this frame where its heading wraps: YCB objects stay in the world frame.
 """
@@ -58,10 +58,20 @@ class HeadingFrame:
 
 def footprint_headings(depth_images: np.ndarray, cam: CameraConfig,
                        table_margin: float) -> np.ndarray:
-    """`footprint_heading` of each image; the back-projection is done for all at once."""
-    points, keep = object_points(depth_images, cam, table_margin)
-    return np.array([_long_side_angle(p[k, :2]) for p, k in zip(points, keep, strict=True)],
-                    dtype=np.float32)
+    """`footprint_heading` of each image; the back-projection is done for all at once.
+
+    Each distinct image is read once: a shard repeats its images (an image per label, and a
+    round object's rotations look alike: 878 distinct in the 8,608 rows of the default
+    primitives shard), and the hull is most of the cost."""
+    if len(depth_images) == 0:
+        return np.zeros(0, dtype=np.float32)
+    images = np.ascontiguousarray(depth_images).reshape(len(depth_images), -1)
+    keys = images.view(np.dtype((np.void, images.dtype.itemsize * images.shape[1]))).ravel()
+    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    points, keep = object_points(np.asarray(depth_images)[first], cam, table_margin)
+    distinct = np.array([_long_side_angle(p[k, :2]) for p, k in zip(points, keep, strict=True)],
+                        dtype=np.float32)
+    return distinct[inverse.ravel()]
 
 
 def footprint_heading(depth: np.ndarray, cam: CameraConfig, table_margin: float) -> float:
