@@ -53,45 +53,44 @@ def die_with_owner(sig: int = signal.SIGTERM) -> None:
     process that ran `sh -c <this command>` (DVC, for a stage), not the shell in between."""
     die_with_parent(sig)
     owner = _owner_through_shells(os.getppid())
-    if owner is not None and owner != os.getppid():
-        started = _start_time(owner)
-        threading.Thread(target=_watch_owner, args=(owner, started, sig), daemon=True,
-                         name="owner-watch").start()
+    if owner is None or owner == os.getppid():
+        return
+    started = _proc_stat(owner)
+    if started is None or started[1] in ENDED:  # the owner died before the watch began
+        os.kill(os.getpid(), sig)
+        return
+    threading.Thread(target=_watch_owner, args=(owner, started[3], sig), daemon=True,
+                     name="owner-watch").start()
+
+
+ENDED = ("Z", "X")  # states of a process that has ended but is not yet reaped
+
+
+def _proc_stat(pid: int) -> tuple[str, str, int, str] | None:
+    """(name, state, parent pid, start time in clock ticks) from /proc; None without it."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return None
+    name, fields = stat[stat.index("(") + 1:stat.rindex(")")], stat[stat.rindex(")") + 2:].split()
+    return name, fields[0], int(fields[1]), fields[19]
 
 
 def _owner_through_shells(pid: int) -> int | None:
     """The first process from `pid` upwards whose name is not a shell's (None without /proc)."""
     while pid > 1:
-        name, parent = _name_and_parent(pid)
-        if name is None:
+        stat = _proc_stat(pid)
+        if stat is None:
             return None
-        if name not in SHELLS:
+        if stat[0] not in SHELLS:
             return pid
-        pid = parent
+        pid = stat[2]
     return None
 
 
-def _name_and_parent(pid: int) -> tuple[str | None, int]:
-    try:
-        stat = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return None, 0
-    name, rest = stat[stat.index("(") + 1:stat.rindex(")")], stat[stat.rindex(")") + 2:]
-    return name, int(rest.split()[1])
-
-
-def _start_time(pid: int) -> str | None:
-    """The process's start time in clock ticks, so a reused pid is not taken for the owner;
-    None once it has ended (a zombie has ended too)."""
-    try:
-        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    except OSError:
-        return None
-    return None if fields[0] in ("Z", "X") else fields[19]
-
-
-def _watch_owner(owner: int, started: str | None, sig: int) -> None:
-    while _start_time(owner) == started:
+def _watch_owner(owner: int, started: str, sig: int) -> None:
+    """`sig` once `owner` has ended; the start time tells a reused pid from the owner."""
+    while (stat := _proc_stat(owner)) is not None and stat[1] not in ENDED and stat[3] == started:
         time.sleep(1.0)
     os.kill(os.getpid(), sig)
 

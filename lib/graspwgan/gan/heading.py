@@ -68,7 +68,7 @@ def footprint_headings(depth_images: np.ndarray, cam: CameraConfig,
     images = np.ascontiguousarray(depth_images).reshape(len(depth_images), -1)
     keys = images.view(np.dtype((np.void, images.dtype.itemsize * images.shape[1]))).ravel()
     _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
-    points, keep = object_points(np.asarray(depth_images)[first], cam, table_margin)
+    points, keep = object_points(images[first], cam, table_margin)
     distinct = np.array([_long_side_angle(p[k, :2]) for p, k in zip(points, keep, strict=True)],
                         dtype=np.float32)
     return distinct[inverse.ravel()]
