@@ -117,6 +117,7 @@ stages:
       - planner
       - simulation
       - hand
+      - model.grasp_points
     outs:
       - data/labels/primitives.parquet
     metrics:
@@ -254,9 +255,11 @@ stages:
       - data/ycb/objects.parquet
       - data/ycb/meshes
       - models/ycb/generator.pt
+      - models/ycb/critic.pt
       - models/ranker.pt
     params:
       - evaluate_ycb
+      - train.ycb.symmetry
       - camera
       - gpd
       - fitting
@@ -317,11 +320,13 @@ stages:
         - lib/graspwgan/reports
         - ${item.root}
         - models/ycb/generator.pt
+        - models/ycb/critic.pt
         - models/ranker.pt
       params:
         - own_objects.${key}
         - prep_ycb
         - evaluate_ycb
+        - train.ycb.symmetry
         - camera
         - gpd
         - fitting

@@ -3,6 +3,9 @@
 # fresh on the GPD-style labels alone, and rotation augmentation uses the same evenly spaced yaws
 # for every object. Combine with params-paper.yaml for the paper's sizes too.
 # Run it as an experiment: `eval "dvc exp run -n paper-recipe $(graspwgan exp-args params-paper-recipe.yaml)"`.
+label_primitives:      # the planner's 2 best-ranked grasps that hold
+  top_k: 2
+  selection: rank
 label_ycb:
   planned_top_k: 0
 augment:
@@ -12,6 +15,7 @@ augment:
     phase: zero
 train:
   primitives:
+    epochs: 160        # the generator steps of the default's 45 epochs over its 3.5x more labels
     frame: world
     symmetry: none
     best_of_many_weight: 0.0

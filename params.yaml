@@ -219,8 +219,14 @@ train_ranker:          # stage train_ranker (graspwgan.baselines.ranker): P(succ
   position_scale: 0.15               # m
 
 label_primitives:      # stage label_primitives: the planner's sim-verified grasps
-  top_k: 2           # paper: the 2 best-ranked planner grasps per object
-  sim_filter: true   # keep only candidates that lift the object in simulation (in rank order)
+  top_k: 8           # at most this many per object (paper: 2; params-paper-recipe.yaml)
+  sim_filter: true   # keep only candidates that lift the object in simulation
+  selection: modes   # modes: every candidate simulated; of those that hold, a new grasp type
+                     # first, then a new approach or place, then a new heading (docs/gan.md);
+                     # rank: the first top_k that hold in the planner's order (the paper's)
+  mode_radius: 0.02  # m; a grasp whose grasp point is this near a kept one of its type ...
+  mode_angle_deg: 30.0  # ... and whose palm is turned less than this from it is the same grasp
+                     # (the radius and angle of evaluate_primitives' coverage)
 
 label_ycb:             # stage label_ycb: the ranker's top candidates plus plan_ycb's
   top_k: 5           # the ranker's best 5 per training object (paper: GPD pipeline's top grasps)
@@ -242,7 +248,9 @@ augment:               # stage augment@<dataset>
 train:                 # stage train@<dataset> (graspwgan.gan.trainer): conditional WGAN-GP, per dataset
   primitives:
     init_from: ""      # fresh weights ("<dataset>": start from models/<dataset>)
-    epochs: 160        # ~13 min on 2 CPU cores for the default 600 objects; paper: 500
+    epochs: 45         # ~16 min on 2 CPU cores for the default 600 objects (1,897 labels x 16
+                       # rotations: the generator steps of 160 epochs over the top-2 labels' 8,608
+                       # rows, each image seen as often); paper: 500
     batch_size: 32     # 4x the generator steps of 128 per epoch: what the CPU budget lacks
     lr: 2.0e-4         # Adam, generator and critic (paper/Gulrajani: 1e-4; docs/gan.md)
     beta1: 0.5
@@ -304,6 +312,7 @@ evaluate_ycb:          # stage evaluate_ycb (graspwgan.reports.ycb): best of 5 o
   seed: 0              # scene yaws, GAN latents, fresh GPD candidates
   yaws_per_object: 8   # scenes per test object, each at a seeded yaw (15 test objects by default)
   grasps: 5            # best of this many (paper: 5)
+  critic_pool: 32      # GAN, critic-ranked: its critic's best `grasps` of this many samples
   timing_repeats: 5    # median of this many timed runs of each method
 
 latent:                # stage latent (paper Fig. 3)

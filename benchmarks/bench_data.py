@@ -21,7 +21,6 @@ from graspwgan.core.config import load_section
 from graspwgan.core.params import (
     AugmentConfig,
     CameraConfig,
-    LabelConfig,
     PlannerConfig,
     PrimitivesConfig,
 )
@@ -69,7 +68,7 @@ def data_path(prim: PrimitivesConfig, aug: AugmentConfig, top_k: int) -> dict[st
 def main(paper: bool = True) -> None:
     prim = load_section(PARAMS, "prep_primitives", PrimitivesConfig)
     aug = load_section(PARAMS, "augment.primitives", AugmentConfig)
-    top_k = load_section(PARAMS, "label_primitives", LabelConfig).top_k
+    top_k = 2  # the paper's top 2 per object
     cam = load_section(PARAMS, "camera", CameraConfig)
     objs = objects_from_table(sample_primitives(dataclasses.replace(prim, n_train=300)))[:300]
     print(f"depth images/s/core (32x32, 16 yaws per compiled scene): {depth_rate(cam, objs):,.0f}")

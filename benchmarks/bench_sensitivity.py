@@ -106,7 +106,7 @@ def main(objects: int = 150, workers: int = 2,
     images = render_test_images(test, yaws, params.camera)
     generator, _ = load_generator(REPO / "models" / "primitives")
     gan = gan_grasps(generator, images, 1, cfg.seed)[:, 0]
-    trials = method_grasps(test, yaws, images, gan, params.camera, params.fitting,
+    trials = method_grasps(test, yaws, images, {"gan": gan}, params.camera, params.fitting,
                            params.planner, progress=False)
     grid = run_grid(params, test, trials)
     out.write_text(report(grid, len(test)) + "\n")

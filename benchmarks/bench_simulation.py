@@ -19,7 +19,6 @@ from graspwgan.core.config import load_section
 from graspwgan.core.grasp import make_grasp
 from graspwgan.core.params import (
     HandConfig,
-    LabelConfig,
     PlannerConfig,
     PrimitivesConfig,
     SimulationConfig,
@@ -30,7 +29,7 @@ from graspwgan.objects.primitives import objects_from_table, sample_primitives
 from graspwgan.sim.engine import evaluate_trials
 from graspwgan.sim.trial import Trial, compiled_model
 
-TOP_K = load_section("params.yaml", "label_primitives", LabelConfig).top_k
+TOP_K = 2  # the planner's top 2 per object, as the paper labels (params-paper-recipe.yaml)
 
 
 def step_rate(obj, grasp, hand: HandConfig, sim: SimulationConfig, steps: int = 20000) -> float:

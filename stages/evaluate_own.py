@@ -12,10 +12,9 @@ from graspwgan.core.errors import UsageError
 from graspwgan.core.params import Params
 from graspwgan.core.progress import summary
 from graspwgan.core.runner import run_app
-from graspwgan.gan.sampling import load_generator
 from graspwgan.objects.ycb import write_skipped
 from graspwgan.reports.own import evaluate_own
-from graspwgan.reports.ycb import METHODS, ycb_cells, ycb_markdown, ycb_metrics
+from graspwgan.reports.ycb import METHODS, load_ycb_gan, ycb_cells, ycb_markdown, ycb_metrics
 
 app = typer.Typer(add_completion=False)
 
@@ -28,11 +27,11 @@ def main(name: str = typer.Option(..., help="the own_objects entry of params.yam
     if name not in p.own_objects:
         raise UsageError(f"--name {name!r}: not in params.yaml own_objects "
                          f"({', '.join(p.own_objects) or 'none defined'})")
-    generator, _ = load_generator(model)
+    gan = load_ycb_gan(model, p)
     ranker = load_ranker(ranker_path)
     data = Path("data") / "own" / name
     with atomic_dir(data / "meshes") as meshes:
-        result = evaluate_own(name, p, generator, ranker, meshes)
+        result = evaluate_own(name, p, gan, ranker, meshes)
         write_skipped(result.skipped, meshes)
     write_parquet(result.objects, data / "objects.parquet")
     trials = result.trials.assign(grasp=[np.asarray(g).tolist() for g in result.trials["grasp"]])

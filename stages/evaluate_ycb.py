@@ -11,11 +11,11 @@ from graspwgan.core.atomic import write_json, write_parquet, write_text
 from graspwgan.core.params import Params
 from graspwgan.core.progress import summary
 from graspwgan.core.runner import run_app
-from graspwgan.gan.sampling import load_generator
 from graspwgan.objects.datasets import load_split
 from graspwgan.reports.ycb import (
     METHODS,
     evaluate_ycb,
+    load_ycb_gan,
     median_timing,
     time_methods,
     ycb_cells,
@@ -31,11 +31,11 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/ycb"),
          ranker_path: Path = Path("models/ranker.pt"), reports: Path = Path("reports")) -> None:
     p = Params.load(params)
     cfg = p.evaluate_ycb
-    generator, _ = load_generator(model)
+    gan = load_ycb_gan(model, p)
     ranker = load_ranker(ranker_path)
     objects = load_split("ycb", "test")
-    trials, scenes = evaluate_ycb(objects, generator, ranker, p)
-    timing = median_timing([time_methods(o, generator, ranker, cfg, p.camera, p.gpd)
+    trials, scenes = evaluate_ycb(objects, gan, ranker, p)
+    timing = median_timing([time_methods(o, gan.generator, ranker, cfg, p.camera, p.gpd)
                             for o in objects])
     trials = trials.assign(grasp=trials["grasp"].map(lambda g: np.asarray(g).tolist()))
     write_parquet(trials, "data/evaluation/ycb_trials.parquet")

@@ -122,4 +122,5 @@ def test_the_paper_recipe_profile_is_the_papers_loss_and_labels(tmp_path):
         assert (train.frame, train.symmetry, train.init_from) == ("world", "none", "")
         assert train.best_of_many_weight == train.nearest_label_weight == train.ema_decay == 0
     assert params.label_ycb.planned_top_k == 0
+    assert (params.label_primitives.selection, params.label_primitives.top_k) == ("rank", 2)
     assert all(p == (0.0, 0.0, 0.0) for p in params.model.grasp_points)

@@ -6,13 +6,9 @@ import numpy as np
 import pytest
 
 from graspwgan.core.grasp import GRASP_TYPES, make_grasp
+from graspwgan.core.proximity import covers
 from graspwgan.core.rotations import quat_mul
-from graspwgan.reports.coverage import (
-    ObjectSets,
-    coverage_metrics,
-    covers,
-    single_grasp_coverage,
-)
+from graspwgan.reports.coverage import ObjectSets, coverage_metrics, single_grasp_coverage
 
 POINTS = np.array([[0.0, -0.08, 0.1]] * 3 + [[-0.04, -0.047, 0.06]])  # palm frame, per type
 TOP = np.array([0.0, 1.0, 0.0, 0.0])  # palm turned so its approach axis points down

@@ -6,7 +6,7 @@ import pytest
 from graspwgan.core.errors import ConfigError
 from graspwgan.core.grasp import make_grasp
 from graspwgan.core.params import LatentConfig
-from graspwgan.reports.latent import latent_grid, latent_metrics
+from graspwgan.reports.latent import latent_grid, latent_metrics, split_constant_panels
 
 CFG = LatentConfig(objects_per_shape=1, grid=6, dims=(0, 1), fixed_value=0.0, render_examples=0)
 
@@ -44,3 +44,14 @@ def test_grid_config_is_checked():
         LatentConfig(1, 5, (0, 1), 0.0, 0)
     with pytest.raises(ConfigError, match="latent_dim"):
         latent_grid(LatentConfig(1, 4, (0, 2), 0.0, 0), 2)
+
+
+def test_a_one_colour_panel_is_named_in_the_title_not_drawn():
+    grid = np.zeros(4)
+    panels = [("grasp type", grid + 3, None, (0, 3)), ("approach azimuth (deg)", np.arange(4.0),
+              None, (-180, 180)), ("lift success", grid, None, (0, 1))]
+    shown, constant = split_constant_panels(panels)
+    assert [p[0] for p in shown] == ["approach azimuth (deg)"]
+    assert constant == ["grasp type = power", "lift success = failure"]
+    shown, constant = split_constant_panels([panels[0], panels[2]])
+    assert [p[0] for p in shown] == ["grasp type"] and constant == ["lift success = failure"]

@@ -19,6 +19,7 @@ import pytest
 import yaml
 
 from graspwgan.core.config import read_yaml
+from graspwgan.core.params import Params
 from graspwgan.core.profiles import write_profile
 from graspwgan.data.shards import validate_shards
 from tests.conftest import PARAMS, REPO
@@ -88,7 +89,9 @@ def test_repro_runs_the_dag_then_nothing(repo):
             "plan_ycb", "label_ycb", "augment@ycb", "train@ycb", "evaluate_ycb",
             "evaluate_own@fixtures", "plots"} <= _ran(log)
     labels = pd.read_parquet(repo / "data/labels/primitives.parquet")
-    assert 0 < len(labels) <= 6 * 2  # the sim filter keeps up to top_k = 2 per object
+    top_k = Params.load(repo / "params.yaml").label_primitives.top_k
+    assert 0 < len(labels) <= 6 * top_k  # the sim filter keeps up to top_k per object
+    assert (labels.groupby("object_id")["rank"].max() < top_k).all()
     assert validate_shards(repo / "data/shards/primitives") == len(labels) * 2  # 2 rotations
     metrics = json.loads((repo / "reports/metrics/primitives.json").read_text())
     assert metrics["baseline"]["trials"] == 6
@@ -136,7 +139,8 @@ def test_branch_param_change_shows_in_params_and_metrics_diff(repo):
     _run(repo, "git", "checkout", "-qb", "fewer-samples")
     _set(repo, "evaluate_primitives.diversity_samples", 3)
     ran = _ran(_dvc(repo, "repro"))
-    assert ran == {"evaluate_primitives"}
+    # the critic's pick is one of these samples: its trial, and so the plots, may change
+    assert {"evaluate_primitives"} <= ran <= {"evaluate_primitives", "plots"}
     _run(repo, "git", "add", "-A")
     _run(repo, "git", "commit", "-qm", "branch results")
     params = json.loads(_dvc(repo, "params", "diff", "main", "--json"))

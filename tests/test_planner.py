@@ -8,11 +8,11 @@ import pytest
 from graspwgan.baselines.planner import candidate_grasps, plan_grasps
 from graspwgan.core.config import load_section
 from graspwgan.core.grasp import GRASP_TYPES, grasp_type_index, validation_error
-from graspwgan.core.params import LabelConfig, PlannerConfig, PrimitivesConfig
+from graspwgan.core.params import PlannerConfig, PrimitivesConfig
 from graspwgan.objects.primitives import objects_from_table, sample_primitives
 from tests.conftest import PARAMS
 
-TOP_K = load_section(PARAMS, "label_primitives", LabelConfig).top_k
+TOP_K = 2  # the planner's top 2 per object, as the paper labels (params-paper-recipe.yaml)
 
 
 

@@ -16,7 +16,7 @@ from graspwgan.baselines.planner import plan_grasps
 from graspwgan.cli import app
 from graspwgan.core.config import load_section
 from graspwgan.core.grasp import make_grasp
-from graspwgan.core.params import HandConfig, LabelConfig, PlannerConfig, SimulationConfig
+from graspwgan.core.params import HandConfig, PlannerConfig, SimulationConfig
 from graspwgan.core.rotations import quat_canonical, quat_to_mat
 from graspwgan.scene.spec import PrimitiveObject
 from graspwgan.sim.engine import CRASH_ONCE_ENV, evaluate_trials
@@ -24,7 +24,7 @@ from graspwgan.sim.hand import HandIndex, compile_hand_scene
 from graspwgan.sim.trial import grasp_type_name, run_trial
 from tests.conftest import PARAMS
 
-TOP_K = load_section(PARAMS, "label_primitives", LabelConfig).top_k
+TOP_K = 2  # the planner's top 2 per object, as the paper labels (params-paper-recipe.yaml)
 
 BOX = PrimitiveObject("box", "box", (0.05, 0.06, 0.07), 400 * 0.05 * 0.06 * 0.07, 1.0)
 

@@ -62,8 +62,8 @@ def test_shape_the_planner_cannot_grasp_is_an_invalid_trial(camera, fit_cfg):
     obj = PrimitiveObject("wide", "box", (0.2, 0.2, 0.05), 0.5, 1.0)
     planner = load_section(PARAMS, "planner", PlannerConfig)
     depth = render_depth(obj, camera, 0.0)[None]
-    rows = method_grasps([obj], np.zeros(1), depth, np.full((1, 11), np.nan), camera, fit_cfg,
-                         planner, progress=False)
+    rows = method_grasps([obj], np.zeros(1), depth, {"gan": np.full((1, 11), np.nan)}, camera,
+                         fit_cfg, planner, progress=False)
     baseline = rows.set_index("method").loc["baseline", "grasp"]
     assert np.isnan(baseline).all()
     outcome = run_trial(obj, baseline, load_section(PARAMS, "hand", HandConfig),

@@ -19,7 +19,7 @@ from graspwgan.ycb.candidates import camera_turned, image_angles, object_rng, pi
 from graspwgan.ycb.labels import planned_labels, select_top_k, with_planned
 from tests.conftest import PARAMS
 
-CFG = EvaluateYcbConfig(seed=0, yaws_per_object=2, grasps=5, timing_repeats=1)
+CFG = EvaluateYcbConfig(seed=0, yaws_per_object=2, grasps=5, critic_pool=8, timing_repeats=1)
 
 
 def trials_for(method: str, oid: str, scene: int, outcomes: list[bool],
@@ -68,7 +68,8 @@ def test_best_of_5_and_top1_from_hand_made_records():
         reason=lambda d: np.where(d.success, "", "not_lifted"), lift_height=0.09, slip=0.01,
         hold_slip=0.001, final_speed=0.001, disturb_shift=0.002, disturb_turn=1.0)
     report = ycb_markdown(trials, scenes.reset_index(), timing, CFG)
-    assert "| Patzelt et al. 2019 | 67.10% | 68.75% | – |" in report
+    # the paper has no critic-ranked GAN and no fitted planner
+    assert "| Patzelt et al. 2019 | 67.10% | – | 68.75% | – |" in report
     assert "Planner with fitting (superquadric)" in report and "4 scenes per method" in report
     assert "best of 5, 6 pushes" in report and "slip in hold (mm)" in report
 

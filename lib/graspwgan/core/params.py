@@ -339,6 +339,22 @@ class LabelConfig:
 
 
 @dataclass(frozen=True)
+class PrimitiveLabelConfig(LabelConfig):
+    """`label_primitives`: LabelConfig plus how the kept grasps are chosen.
+
+    rank: the first `top_k` that hold, in the planner's rank order (the paper's top 2);
+    modes: every candidate simulated, and of those that hold up to `top_k` chosen for
+    diversity: a new grasp type first, then a new approach or place, then a new heading; a
+    grasp near a kept one of its type (grasp points within `mode_radius`, palm rotations
+    within `mode_angle_deg`) is the same grasp and is not kept (graspwgan.data.labels).
+    """
+
+    selection: Literal["rank", "modes"]
+    mode_radius: float = field(metadata=bounded(gt=0))  # m between grasp points
+    mode_angle_deg: float = field(metadata=bounded(gt=0, le=180))
+
+
+@dataclass(frozen=True)
 class YcbLabelConfig(LabelConfig):
     """`label_ycb`: LabelConfig plus the fitted planner's grasps kept per object."""
 
@@ -405,6 +421,7 @@ class EvaluateYcbConfig:
     seed: int = field(metadata=bounded(ge=0))
     yaws_per_object: int = field(metadata=bounded(ge=1))
     grasps: int = field(metadata=bounded(ge=1))  # best of this many (paper: 5)
+    critic_pool: int = field(metadata=bounded(ge=1))  # GAN samples its critic ranks per scene
     timing_repeats: int = field(metadata=bounded(ge=1))
 
 
@@ -453,7 +470,7 @@ class Params:
     sample_ycb: SampleYcbConfig
     plan_ycb: PlanYcbConfig
     train_ranker: RankerConfig
-    label_primitives: LabelConfig
+    label_primitives: PrimitiveLabelConfig
     label_ycb: YcbLabelConfig
     augment: dict[str, AugmentConfig]
     train: dict[str, TrainConfig]

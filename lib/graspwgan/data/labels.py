@@ -12,8 +12,9 @@ import pandas as pd
 from graspwgan.baselines.planner import candidate_grasps
 from graspwgan.core.errors import GraspwganError
 from graspwgan.core.grasp import GRASP_TYPES, grasp_type_index
-from graspwgan.core.params import Params
+from graspwgan.core.params import Params, PrimitiveLabelConfig
 from graspwgan.core.progress import track
+from graspwgan.core.proximity import covers, rotation_angles
 from graspwgan.scene.spec import PrimitiveObject
 from graspwgan.sim.engine import evaluate_trials
 
@@ -117,20 +118,119 @@ def filter_stats(trials: pd.DataFrame, kept: pd.DataFrame, n_objects: int) -> di
     }
 
 
+def _novelty(grasps: np.ndarray, i: int, kept: list[int], near: np.ndarray,
+             angles: np.ndarray, angle_deg: float) -> int | None:
+    """0: a grasp type not kept yet; 1: a new approach or place of a kept type; 2: a new
+    heading of a kept grasp; None: a kept grasp already (near it and turned within the angle)."""
+    kept_near = [j for j in kept if near[i, j]]
+    if any(angles[i, j] <= angle_deg for j in kept_near):
+        return None
+    types = grasp_type_index(grasps)
+    if not any(types[j] == types[i] for j in kept):
+        return 0
+    return 2 if kept_near else 1
+
+
+def select_modes(grasps: np.ndarray, k: int, points_in_palm: np.ndarray, radius: float,
+                 angle_deg: float) -> list[int]:
+    """Up to `k` of an object's grasps (rows in rank order), chosen so that the label set spans
+    its modes: greedily the most novel remaining grasp (`_novelty`), the best-ranked among
+    equals; grasps that are the same as a kept one are never kept. Indices in choice order."""
+    near = covers(grasps, grasps, points_in_palm, radius, angle_deg)
+    angles = rotation_angles(grasps, grasps)
+    kept: list[int] = []
+    while len(kept) < k:
+        scored = [(n, i) for i in range(len(grasps)) if i not in kept
+                  if (n := _novelty(grasps, i, kept, near, angles, angle_deg)) is not None]
+        if not scored:
+            break
+        kept.append(min(scored)[1])
+    return kept
+
+
+def keep_modes(held: pd.DataFrame, cfg: PrimitiveLabelConfig, points_in_palm: np.ndarray
+               ) -> pd.DataFrame:
+    """Each object's label set from its candidates that held (`select_modes`), ranked in
+    choice order from 0."""
+    parts = []
+    for _, group in held.sort_values(["object_id", "rank"]).groupby("object_id"):
+        chosen = select_modes(np.stack(group["grasp"]), cfg.top_k, points_in_palm,
+                              cfg.mode_radius, cfg.mode_angle_deg)
+        parts.append(group.iloc[chosen].assign(rank=np.arange(len(chosen))))
+    if not parts:
+        return held.iloc[:0].copy()
+    return pd.concat(parts).reset_index(drop=True)
+
+
+def simulate_all(objects: list[PrimitiveObject], candidates: pd.DataFrame, sim_cfg, hand_cfg,
+                 progress: bool = True) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Every candidate simulated once: the candidates that held, and the trials."""
+    by_id = {o.object_id: o for o in objects}
+    sim = evaluate_trials([by_id[oid] for oid in candidates["object_id"]],
+                          np.stack(candidates["grasp"]), None, sim_cfg, hand_cfg,
+                          progress=progress)
+    trials = sim.assign(candidate=candidates.index.to_numpy(),
+                        grasp_type=candidates["grasp_type"].to_numpy())
+    return candidates[sim["success"].to_numpy()], trials
+
+
+def label_set_stats(labels: pd.DataFrame) -> dict:
+    """What the label sets hold per labelled object: grasps and grasp types."""
+    by_object = labels.groupby("object_id")
+    types = by_object["grasp_type"].nunique()
+    return {"labelled_objects": int(len(types)),
+            "labels_per_object": float(by_object.size().mean()) if len(types) else 0.0,
+            "types_per_object": float(types.mean()) if len(types) else 0.0,
+            "objects_with_2_types": int((types >= 2).sum())}
+
+
+def held_coverage(labels: pd.DataFrame, held: pd.DataFrame, points_in_palm: np.ndarray,
+                  radius: float, angle_deg: float) -> dict:
+    """Against all the candidates that held (every one simulated): how many grasps and types
+    held per object, and the share of them near a label of their object (the coverage rule
+    of the evaluation, docs/gan.md): how much of what the planner can do the labels teach."""
+    covered = 0
+    for oid, group in held.groupby("object_id"):
+        own = labels[labels["object_id"] == oid]
+        if len(own):
+            hits = covers(np.stack(group["grasp"]), np.stack(own["grasp"]), points_in_palm,
+                          radius, angle_deg)
+            covered += int(hits.any(axis=1).sum())
+    types = held.groupby("object_id")["grasp_type"].nunique()
+    return {"held_per_object": float(held.groupby("object_id").size().mean()),
+            "held_types_per_object": float(types.mean()),
+            "objects_with_2_held_types": int((types >= 2).sum()),
+            "coverage_of_held": covered / len(held)}
+
+
 def primitive_labels(train: list[PrimitiveObject], params: Params
                      ) -> tuple[pd.DataFrame, dict]:
-    """label_primitives: planner candidates of the training objects, best `top_k` kept
-    (only those that lift in simulation, with `sim_filter`); and the filter's statistics
-    (params sections: label_primitives, planner, simulation, hand)."""
+    """label_primitives: planner candidates of the training objects, `top_k` kept per object:
+    the best-ranked, or (`selection: modes`) those spanning the object's modes; with
+    `sim_filter` only those that lift it in simulation. And the filter's and the label sets'
+    statistics (params sections: label_primitives, planner, simulation, hand, model)."""
     cfg, sim_cfg, hand_cfg = params.label_primitives, params.simulation, params.hand
+    points = np.asarray(params.model.grasp_points, dtype=np.float64)
     candidates = require_labels(planner_labels(train, params.planner), "label_primitives",
                                 len(train), "the planner declines every one: wider than "
                                 "every grip, or no training objects")
-    stats: dict = {"sim_filter": cfg.sim_filter, "objects": len(train)}
+    stats: dict = {"sim_filter": cfg.sim_filter, "selection": cfg.selection,
+                   "objects": len(train)}
+    held = None
     if not cfg.sim_filter:
-        return keep_top_k(candidates, cfg.top_k), stats
-    labels, trials = filter_by_simulation(train, candidates, cfg.top_k, sim_cfg, hand_cfg)
-    stats.update(filter_stats(trials, labels, len(train)))
-    require_labels(labels, "label_primitives", len(train),
-                   f"none of their {len(trials)} simulated planner grasps held")
+        labels = (keep_modes(candidates, cfg, points) if cfg.selection == "modes"
+                  else keep_top_k(candidates, cfg.top_k))
+    elif cfg.selection == "modes":
+        held, trials = simulate_all(train, candidates, sim_cfg, hand_cfg)
+        labels = keep_modes(held, cfg, points)
+    else:
+        labels, trials = filter_by_simulation(train, candidates, cfg.top_k, sim_cfg, hand_cfg)
+    if cfg.sim_filter:
+        stats.update(filter_stats(trials, labels, len(train)))
+        require_labels(labels, "label_primitives", len(train),
+                       f"none of their {len(trials)} simulated planner grasps held")
+    stats["label_sets"] = label_set_stats(labels)
+    if held is not None and len(held):
+        stats["label_sets"].update(held_coverage(labels, held, points, cfg.mode_radius,
+                                                 cfg.mode_angle_deg))
     return labels, stats

@@ -88,6 +88,18 @@ def critic_scores(critic: Critic, generator: Generator, image: np.ndarray, grasp
         return critic.head(net, features).numpy().astype(np.float64)
 
 
+def critic_ranked(generator: Generator, critic: Critic, image: np.ndarray, n: int, pool: int,
+                  seed: int, half_turn: bool = False) -> np.ndarray:
+    """(n, 11) one-hot: the `n` best-scored by the critic of `pool` samples for one depth
+    image, best first. The GAN ranks its own grasps, as sample-and-rank ranks its candidates,
+    with no simulator in the loop."""
+    grasps = types_to_one_hot(sample_grasps(generator, image[None], n_per_image=pool,
+                                            seed=seed))[0]
+    order = np.argsort(-critic_scores(critic, generator, image, grasps, half_turn),
+                       kind="stable")
+    return grasps[order[:n]]
+
+
 def _depth_tensor(depth_images: np.ndarray) -> torch.Tensor:
     depth = np.asarray(depth_images, dtype=np.float32)
     if depth.ndim == 3 and depth.shape[1:] == (32, 32):

@@ -7,7 +7,8 @@ After 6-DOF GraspNet's success–coverage curve, for a hand with fixed postures:
   simulated; the ones that succeed under protocol 1 are its good grasps.
 - **Covers**: a generated grasp covers a good reference grasp when both have the same grasp
   type, their grasp points (the type's `model.grasp_points`, where the fingers close) are
-  within `coverage_radius` and their approach axes (palm −Y) within `coverage_angle_deg`.
+  within `coverage_radius` and their approach axes (palm −Y) within `coverage_angle_deg`
+  (`graspwgan.core.proximity.covers`, the rule labelling uses for its modes too).
 - **Ranking**: the critic's score, within each object (critic scores are not calibrated
   across images). Keeping the top k samples of every object, k = 1 … n:
   precision(k) = share of the kept samples that succeed in simulation;
@@ -27,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from graspwgan.core.grasp import GRASP_TYPES, grasp_type_index
-from graspwgan.core.rotations import quat_to_mat
+from graspwgan.core.proximity import covers
 
 
 @dataclass(frozen=True)
@@ -39,27 +40,6 @@ class ObjectSets:
     samples: np.ndarray          # (n, 11) generated, one-hot types
     samples_ok: np.ndarray       # (n,) protocol-1 success
     scores: np.ndarray           # (n,) the critic's score of each sample
-
-
-def grasp_points(grasps: np.ndarray, points_in_palm: np.ndarray) -> np.ndarray:
-    """World position of each grasp's type point (N, 3)."""
-    rot = quat_to_mat(grasps[:, 3:7])
-    local = points_in_palm[grasp_type_index(grasps)]
-    return grasps[:, :3] + np.einsum("nij,nj->ni", rot, local)
-
-
-def covers(samples: np.ndarray, reference: np.ndarray, points_in_palm: np.ndarray,
-           radius: float, angle_deg: float) -> np.ndarray:
-    """(n, R) boolean: sample i covers reference grasp j (same type, near point, near axis)."""
-    if len(samples) == 0 or len(reference) == 0:
-        return np.zeros((len(samples), len(reference)), dtype=bool)
-    same = grasp_type_index(samples)[:, None] == grasp_type_index(reference)[None, :]
-    ps, pr = grasp_points(samples, points_in_palm), grasp_points(reference, points_in_palm)
-    near = np.linalg.norm(ps[:, None] - pr[None, :], axis=-1) <= radius
-    axis_s = -quat_to_mat(samples[:, 3:7])[:, :, 1]
-    axis_r = -quat_to_mat(reference[:, 3:7])[:, :, 1]
-    aligned = axis_s @ axis_r.T >= np.cos(np.radians(angle_deg))
-    return same & near & aligned
 
 
 def _covered_by_top(obj: ObjectSets, cover: np.ndarray, k: int) -> np.ndarray:

@@ -86,7 +86,8 @@ def latent_metrics(grasps: np.ndarray, grid: int) -> dict[str, float]:
 
 def plot_latent_map(grasps: np.ndarray, success: np.ndarray, axis: np.ndarray, title: str,
                     dims: tuple[int, int], path) -> None:
-    """Four panels over the grid: grasp type, approach azimuth, approach elevation, success."""
+    """Panels over the grid: grasp type, approach azimuth, approach elevation, success; a
+    panel that is the same everywhere is named in the title instead."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -105,9 +106,10 @@ def plot_latent_map(grasps: np.ndarray, success: np.ndarray, axis: np.ndarray, t
          "viridis", (-90, 90)),
         ("lift success", success.astype(float), ListedColormap(["#bbbbbb", "#2ca02c"]), (0, 1)),
     ]
-    fig, axes = plt.subplots(1, 4, figsize=(16, 4.2))
+    shown, constant = split_constant_panels(panels)
+    fig, axes = plt.subplots(1, len(shown), figsize=(4 * len(shown), 4.2), squeeze=False)
     extent = (axis[0], axis[-1], axis[-1], axis[0])
-    for ax, (name, values, cmap, (lo, hi)) in zip(axes, panels, strict=True):
+    for ax, (name, values, cmap, (lo, hi)) in zip(axes[0], shown, strict=True):
         im = ax.imshow(values.reshape(g, g), cmap=cmap, vmin=lo, vmax=hi, extent=extent)
         ax.axhline(0, color="k", lw=0.8)
         ax.axvline(0, color="k", lw=0.8)
@@ -118,11 +120,29 @@ def plot_latent_map(grasps: np.ndarray, success: np.ndarray, axis: np.ndarray, t
         if name == "grasp type":
             bar.set_ticks(range(len(GRASP_TYPES)))
             bar.set_ticklabels(["2-finger", "3-finger", "all-finger", "power"])
-    fig.suptitle(title)
+    fig.suptitle(title + (f"\nthe same over the whole grid: {'; '.join(constant)}"
+                          if constant else ""))
     fig.tight_layout()
     with atomic_file(path) as tmp:
         fig.savefig(tmp, dpi=90, format="png")
     plt.close(fig)
+
+
+def split_constant_panels(panels: list[tuple]) -> tuple[list[tuple], list[str]]:
+    """The panels whose values vary over the grid, and a 'name = value' note for each one that
+    does not: a one-colour panel says nothing its title could not. At least one panel stays."""
+    varying = [p for p in panels if np.ptp(p[1]) > 1e-6]
+    constant = [f"{name} = {_panel_value(name, values[0])}" for name, values, *_ in panels
+                if np.ptp(values) <= 1e-6]
+    return (varying or panels[:1]), (constant if varying else constant[1:])
+
+
+def _panel_value(name: str, value: float) -> str:
+    if name == "grasp type":
+        return GRASP_TYPES[int(value)]
+    if name == "lift success":
+        return "success" if value else "failure"
+    return f"{value:.0f}"
 
 
 def pick_objects(objects: list, per_shape: int) -> list:

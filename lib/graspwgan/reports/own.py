@@ -19,7 +19,7 @@ import pandas as pd
 
 from graspwgan.core.params import OwnObjectsConfig, Params, PrepYcbConfig
 from graspwgan.objects.ycb import folder_sources, objects_from_table, prep_ycb
-from graspwgan.reports.ycb import evaluate_ycb, median_timing, time_methods
+from graspwgan.reports.ycb import YcbGan, evaluate_ycb, median_timing, time_methods
 
 
 @dataclass(frozen=True)
@@ -38,16 +38,16 @@ def own_prep_config(prep: PrepYcbConfig, own: OwnObjectsConfig) -> PrepYcbConfig
                                max_objects=n)
 
 
-def evaluate_own(name: str, params: Params, generator, ranker, meshes_dir: Path,
+def evaluate_own(name: str, params: Params, gan: YcbGan, ranker, meshes_dir: Path,
                  progress: bool = True) -> OwnEvaluation:
-    """Prepare `own_objects.<name>` into `meshes_dir` and evaluate the three YCB methods on
-    it (params sections: own_objects, prep_ycb, evaluate_ycb, camera, gpd, fitting, planner,
-    simulation, hand)."""
+    """Prepare `own_objects.<name>` into `meshes_dir` and evaluate the YCB methods on it (the
+    YCB networks `gan`; params sections: own_objects, prep_ycb, evaluate_ycb, camera, gpd,
+    fitting, planner, simulation, hand)."""
     cfg = own_prep_config(params.prep_ycb, params.own_objects[name])
     table, skipped = prep_ycb(cfg, meshes_dir, progress)
     table = table.assign(split="test")
     objects = objects_from_table(table, meshes_dir)
-    trials, scenes = evaluate_ycb(objects, generator, ranker, params, progress)
-    timing = median_timing([time_methods(o, generator, ranker, params.evaluate_ycb,
+    trials, scenes = evaluate_ycb(objects, gan, ranker, params, progress)
+    timing = median_timing([time_methods(o, gan.generator, ranker, params.evaluate_ycb,
                                          params.camera, params.gpd) for o in objects])
     return OwnEvaluation(table, skipped, trials, scenes, timing)

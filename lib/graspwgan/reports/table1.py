@@ -3,7 +3,9 @@
 Every test object is placed at a seeded random yaw. It then gets three grasps, all simulated
 on the true object: the planner's top grasp on the ground-truth shape ("baseline"); the
 planner's top grasp on the superquadric fitted to the object's depth image
-("baseline_fitting"); one GAN grasp from z ~ U[-1,1]^n ("gan"). On a subset of the test
+("baseline_fitting"); one GAN grasp from z ~ U[-1,1]^n ("gan"); and, when the critic is
+given, the GAN's own pick: the best-scored by its critic of the `diversity_samples` samples
+drawn for the diversity figures ("gan_critic"). On a subset of the test
 objects (`evaluate_primitives.coverage_objects`) the GAN's many samples are also simulated and
 compared with every simulated planner candidate: the success–coverage figures of
 `graspwgan.reports.coverage`.
@@ -27,9 +29,9 @@ from graspwgan.scene.depth import DepthRenderer
 from graspwgan.scene.spec import PrimitiveObject
 from graspwgan.sim.engine import NO_GRASP, evaluate_trials, simulate_table
 
-METHODS = ("baseline", "baseline_fitting", "gan")
+METHODS = ("baseline", "baseline_fitting", "gan", "gan_critic")
 METHOD_NAMES = {"baseline": "Baseline", "baseline_fitting": "Baseline with fitting",
-                "gan": "GAN"}
+                "gan": "GAN", "gan_critic": "GAN, critic's pick"}
 SHAPE_NAMES = {"box": "Box", "cylinder": "Cylinder", "sphere": "Sphere"}
 PAPER_TOTALS = {"baseline": 0.935, "baseline_fitting": 0.787, "gan": 0.905}
 
@@ -68,17 +70,19 @@ def fitted_grasp(depth: np.ndarray, obj: PrimitiveObject, cam: CameraConfig, fit
 
 
 def method_grasps(objects: list[PrimitiveObject], yaws: np.ndarray, images: np.ndarray,
-                  gan_grasps: np.ndarray, cam: CameraConfig, fit_cfg: FitConfig, planner_cfg,
-                  progress: bool = True) -> pd.DataFrame:
-    """One row per (object, method): the grasp to simulate and what produced it."""
+                  learned: dict[str, np.ndarray], cam: CameraConfig, fit_cfg: FitConfig,
+                  planner_cfg, progress: bool = True) -> pd.DataFrame:
+    """One row per (object, method): the grasp to simulate and what produced it; `learned`:
+    each learned method's grasp per object, (N, 11)."""
     rows = []
-    items = zip(objects, yaws, images, gan_grasps, strict=True)
-    for obj, yaw, depth, gan in track(items, "plan + fit", total=len(objects), enabled=progress):
+    items = zip(objects, yaws, images, strict=True)
+    for k, (obj, yaw, depth) in enumerate(track(items, "plan + fit", total=len(objects),
+                                                enabled=progress)):
         base = rotate_grasps_about_z(planner_top_grasp(obj, planner_cfg), float(yaw))[0]
         fit, fitted_shape = fitted_grasp(depth, obj, cam, fit_cfg, planner_cfg)
         for method, grasp, shape_est in (("baseline", base, obj.shape),
                                          ("baseline_fitting", fit, fitted_shape),
-                                         ("gan", gan, "")):
+                                         *((m, g[k], "") for m, g in learned.items())):
             rows.append({"object_id": obj.object_id, "shape": obj.shape, "yaw": float(yaw),
                          "method": method, "grasp": grasp, "estimated_shape": shape_est})
     return pd.DataFrame(rows)
@@ -110,11 +114,16 @@ def diversity(samples: np.ndarray) -> dict[str, float | dict[str, float]]:
             "type_share": share, "types_per_object": float(distinct)}
 
 
+def present_methods(records: pd.DataFrame) -> list[str]:
+    """The methods of METHODS that `records` holds, in table order."""
+    return [m for m in METHODS if m in set(records["method"])]
+
+
 def table1_cells(records: pd.DataFrame) -> pd.DataFrame:
     """Success per protocol, shape (and total) and method, with counts and 95% intervals."""
     return pd.concat([
         rate_cells(records, "shape", "method", row_order=list(SHAPE_NAMES),
-                   column_order=list(METHODS), success=col).assign(protocol=col)
+                   column_order=present_methods(records), success=col).assign(protocol=col)
         for col in PROTOCOLS], ignore_index=True)
 
 
@@ -122,7 +131,7 @@ def type_cells(records: pd.DataFrame) -> pd.DataFrame:
     """Success per grasp type (and total) per method: what the paper did not report."""
     present = [t for t in (*GRASP_TYPES, NO_GRASP) if t in set(records["grasp_type"])]
     return rate_cells(records, "grasp_type", "method", row_order=present,
-                      column_order=list(METHODS))
+                      column_order=present_methods(records))
 
 
 def table1_markdown(records: pd.DataFrame, div: dict) -> str:
@@ -131,8 +140,10 @@ def table1_markdown(records: pd.DataFrame, div: dict) -> str:
     cells, pushed = (all_cells[all_cells["protocol"] == col] for col in PROTOCOLS)
     names = {**METHOD_NAMES, **SHAPE_NAMES}
     total = cells[cells["shape"] == "Total"].set_index("method")
-    paper = " | ".join(f"{100 * PAPER_TOTALS[m]:.1f}%" for m in METHODS)
-    ours = " | ".join(f"{100 * total.loc[m, 'rate']:.1f}%" for m in METHODS)
+    methods = present_methods(records)
+    paper = " | ".join(f"{100 * PAPER_TOTALS[m]:.1f}%" if m in PAPER_TOTALS else "–"
+                       for m in methods)
+    ours = " | ".join(f"{100 * total.loc[m, 'rate']:.1f}%" for m in methods)
     fitted = records[records["method"] == "baseline_fitting"]
     fit_acc = float((fitted["estimated_shape"] == fitted["shape"]).mean())
     share = ", ".join(f"{t} {100 * v:.0f}%" for t, v in div["type_share"].items())
@@ -148,7 +159,8 @@ def table1_markdown(records: pd.DataFrame, div: dict) -> str:
         "while it is pushed along ±x, ±y, ±z in turn.", "",
         markdown_grid(pushed, "shape", "method", names), "",
         "## Beside the paper (total)", "",
-        "| | " + " | ".join(METHOD_NAMES[m] for m in METHODS) + " |", "|---|---|---|---|",
+        "| | " + " | ".join(METHOD_NAMES[m] for m in methods) + " |",
+        "|---" * (len(methods) + 1) + "|",
         f"| Patzelt et al. 2019 | {paper} |", f"| this run | {ours} |", "",
         "## Success by grasp type", "",
         markdown_grid(type_cells(records), "grasp_type", "method",
@@ -219,23 +231,40 @@ def gan_grasps(generator, images: np.ndarray, n: int, seed: int) -> np.ndarray:
 
 def evaluate_primitives(objects: list[PrimitiveObject], generator, params: Params,
                         progress: bool = True, critic=None) -> tuple[pd.DataFrame, dict]:
-    """Per-trial records of all three methods on `objects`, and GAN diversity statistics;
+    """Per-trial records of every method on `objects`, and GAN diversity statistics;
     with `critic`, the success–coverage figures too (`div["coverage"]`; params sections:
     evaluate_primitives, camera, fitting, planner, simulation, hand, train.primitives)."""
     cfg = params.evaluate_primitives
     yaws = object_yaws(len(objects), cfg.seed)
     images = render_test_images(objects, yaws, params.camera)
-    gan = gan_grasps(generator, images, 1, cfg.seed)[:, 0]
-    trials = method_grasps(objects, yaws, images, gan, params.camera, params.fitting,
+    many = gan_grasps(generator, images, cfg.diversity_samples, cfg.seed + 1)
+    learned = {"gan": gan_grasps(generator, images, 1, cfg.seed)[:, 0]}
+    if critic is not None:
+        learned["gan_critic"] = critic_picks(critic, generator, images, many,
+                                             _half_turn(params))
+    trials = method_grasps(objects, yaws, images, learned, params.camera, params.fitting,
                            params.planner, progress)
     records = simulate_table(trials, objects, params.simulation, params.hand, progress)
-    many = gan_grasps(generator, images, cfg.diversity_samples, cfg.seed + 1)
     div = diversity(many)
     div["samples_per_object"] = cfg.diversity_samples
     if critic is not None and cfg.coverage_objects > 0:
         div["coverage"] = coverage(objects, yaws, images, many, records, generator, critic,
                                    params, progress)
     return records, div
+
+
+def _half_turn(params: Params) -> bool:
+    """Did the primitives' networks train on half-turn representatives?"""
+    train = params.train.get("primitives")
+    return train is not None and train.symmetry == "half_turn"
+
+
+def critic_picks(critic, generator, images: np.ndarray, samples: np.ndarray, half_turn: bool
+                 ) -> np.ndarray:
+    """(N, 11): of each image's samples, the one its critic scores highest (the GAN ranking
+    its own grasps, with no simulator in the loop)."""
+    return np.stack([s[int(np.argmax(critic_scores(critic, generator, image, s, half_turn)))]
+                     for image, s in zip(images, samples, strict=True)])
 
 
 def coverage_subset(n_objects: int, n: int) -> np.ndarray:
@@ -257,8 +286,7 @@ def coverage(objects: list[PrimitiveObject], yaws: np.ndarray, images: np.ndarra
     """Success–coverage of the GAN's samples against each object's simulated planner
     candidates, and the coverage of the two baselines' single grasps, on a subset."""
     cfg = params.evaluate_primitives
-    train = params.train.get("primitives")
-    half_turn = train is not None and train.symmetry == "half_turn"
+    half_turn = _half_turn(params)
     idx = coverage_subset(len(objects), cfg.coverage_objects)
     refs = [reference_grasps(objects[i], float(yaws[i]), params.planner) for i in idx]
     jobs = [(i, g) for i, r in zip(idx, refs, strict=True) for g in r]

@@ -4,6 +4,8 @@ Each test object is placed at `yaws_per_object` seeded yaws (a *scene* each; wit
 test objects one yaw per object would give a handful of trials). In every scene:
 
 - GAN: 5 grasps from z ~ U[-1,1]^n on the scene's depth image (seeded per scene);
+- GAN, critic-ranked: of `critic_pool` such samples (another seed), the 5 its critic scores
+  highest, best first: the GAN ranking its own grasps;
 - discriminative: fresh GPD-style candidates for the turned object (seeded per scene, a
   different stream from sample_ycb's), ranked by the ranker on the same image; its top 5;
 - fitted planner (not in the paper; Table 1's "Baseline with fitting"): the planner's top 5
@@ -18,6 +20,8 @@ for both (`time_methods`), each including the depth rendering it needs.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -35,20 +39,46 @@ from graspwgan.core.params import (
 )
 from graspwgan.core.progress import track
 from graspwgan.core.threads import torch_threads
-from graspwgan.gan.sampling import sample_grasps, types_to_one_hot
+from graspwgan.gan.networks import Critic, Generator
+from graspwgan.gan.sampling import (
+    critic_ranked,
+    load_critic,
+    load_generator,
+    sample_grasps,
+    types_to_one_hot,
+)
 from graspwgan.reports.tables import firmness, markdown_grid, rate_cells, reason_counts
 from graspwgan.scene.depth import DepthRenderer
 from graspwgan.scene.spec import MeshObject
 from graspwgan.sim.engine import simulate_table
 from graspwgan.ycb.candidates import candidates_at_yaw, object_rng
 
-METHODS = ("gan", "discriminative", "fitted_planner")
-METHOD_NAMES = {"gan": "GAN", "discriminative": "Discriminative (GPD + ranker)",
+METHODS = ("gan", "gan_critic", "discriminative", "fitted_planner")
+METHOD_NAMES = {"gan": "GAN", "gan_critic": "GAN, critic-ranked",
+                "discriminative": "Discriminative (GPD + ranker)",
                 "fitted_planner": "Planner with fitting (superquadric)"}
 PAPER = {"gan": 0.671, "discriminative": 0.6875}  # best of 5, Patzelt et al. 2019
 GPD_STREAM = 1  # object_rng stream of evaluation candidates (sample_ycb uses 0)
 
 
+
+
+@dataclass(frozen=True)
+class YcbGan:
+    """The YCB networks: the generator, its critic, and whether they trained on half-turn
+    representatives (`train.ycb.symmetry`)."""
+
+    generator: Generator
+    critic: Critic
+    half_turn: bool = False
+
+
+def load_ycb_gan(model_dir: Path, params: Params) -> YcbGan:
+    """The generator and critic of `model_dir`, trained with `params.train.ycb`."""
+    generator, _ = load_generator(model_dir)
+    train = params.train.get("ycb")
+    return YcbGan(generator, load_critic(model_dir),
+                  train is not None and train.symmetry == "half_turn")
 
 
 def scene_yaws(object_ids: list[str], cfg: EvaluateYcbConfig) -> list[tuple[str, int, float]]:
@@ -75,7 +105,7 @@ def ranked_top(ranker: RankerNet, obj: MeshObject, yaw: float, image: np.ndarray
     return grasps[order], prob[order]
 
 
-def scene_grasps(objects: list[MeshObject], generator, ranker: RankerNet,
+def scene_grasps(objects: list[MeshObject], gan: YcbGan, ranker: RankerNet,
                  cfg: EvaluateYcbConfig, cam: CameraConfig, gpd_cfg: GpdConfig,
                  fit_cfg: FitConfig, planner_cfg: PlannerConfig, progress: bool = True
                  ) -> pd.DataFrame:
@@ -88,13 +118,16 @@ def scene_grasps(objects: list[MeshObject], generator, ranker: RankerNet,
                              enabled=progress):
         image = renderer.render_rotations(by_id[oid], np.array([yaw]))[0]
         seed = int(object_rng(cfg.seed, oid, k + 2).integers(2**31))
-        gan = gan_top(generator, image, cfg.grasps, seed)
+        sampled = gan_top(gan.generator, image, cfg.grasps, seed)
+        with torch_threads(1):
+            ranked = critic_ranked(gan.generator, gan.critic, image, cfg.grasps,
+                                   cfg.critic_pool, seed + 1, gan.half_turn)
         disc, _ = ranked_top(ranker, by_id[oid], yaw, image, cfg.grasps, cam, gpd_cfg,
                              object_rng(cfg.seed, oid, GPD_STREAM + 100 * k))
         obj = by_id[oid]
         fitted, _ = fitted_plans(image, oid, obj.mass, obj.friction, cam, fit_cfg, planner_cfg,
                                  cfg.grasps)
-        for method, grasps in (("gan", gan), ("discriminative", disc),
+        for method, grasps in (("gan", sampled), ("gan_critic", ranked), ("discriminative", disc),
                                ("fitted_planner", fitted)):
             rows += [{"method": method, "object_id": oid, "scene": k, "yaw": yaw, "rank": r,
                       "grasp": g} for r, g in enumerate(grasps)]
@@ -122,12 +155,12 @@ def scene_outcomes(trials: pd.DataFrame, object_ids: list[str], cfg: EvaluateYcb
     return pd.DataFrame(rows)
 
 
-def evaluate_ycb(objects: list[MeshObject], generator, ranker: RankerNet, params: Params,
+def evaluate_ycb(objects: list[MeshObject], gan: YcbGan, ranker: RankerNet, params: Params,
                  progress: bool = True) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Simulated per-grasp records and per-scene outcomes of every method (params sections:
     evaluate_ycb, camera, gpd, fitting, planner, simulation, hand)."""
     cfg = params.evaluate_ycb
-    proposed = scene_grasps(objects, generator, ranker, cfg, params.camera, params.gpd,
+    proposed = scene_grasps(objects, gan, ranker, cfg, params.camera, params.gpd,
                             params.fitting, params.planner, progress)
     trials = simulate_table(proposed, objects, params.simulation, params.hand, progress)
     return trials, scene_outcomes(trials, [o.object_id for o in objects], cfg)

@@ -20,7 +20,7 @@ import pandas as pd
 from graspwgan.baselines.ranker import RankerNet, load_ranker
 from graspwgan.core.atomic import read_parquet
 from graspwgan.core.params import LabelConfig, YcbLabelConfig
-from graspwgan.data.labels import labels_table, require_labels
+from graspwgan.data.labels import label_set_stats, labels_table, require_labels
 from graspwgan.ycb.candidates import YcbImages, read_images
 from graspwgan.ycb.ranking import score_candidates, top_k_success
 
@@ -97,4 +97,4 @@ def ycb_labels(cfg: YcbLabelConfig) -> tuple[pd.DataFrame, dict]:
                                                                  "YCB plans"), cfg, train_ids)
     require_labels(labels, "label_ycb", len(train_ids), "no simulated candidate of the ranker "
                    "or the fitted planner held")
-    return labels, stats
+    return labels, {**stats, "label_sets": label_set_stats(labels)}
