@@ -15,6 +15,7 @@ from graspwgan.core.runner import run_app
 from graspwgan.objects.ycb import write_skipped
 from graspwgan.reports.own import evaluate_own
 from graspwgan.reports.ycb import METHODS, load_ycb_gan, ycb_cells, ycb_markdown, ycb_metrics
+from graspwgan.sim.engine import trial_engine
 
 app = typer.Typer(add_completion=False)
 
@@ -30,7 +31,7 @@ def main(name: str = typer.Option(..., help="the own_objects entry of params.yam
     gan = load_ycb_gan(model, p)
     ranker = load_ranker(ranker_path)
     data = Path("data") / "own" / name
-    with atomic_dir(data / "meshes") as meshes:
+    with atomic_dir(data / "meshes") as meshes, trial_engine(p.engine):
         result = evaluate_own(name, p, gan, ranker, meshes)
         write_skipped(result.skipped, meshes)
     write_parquet(result.objects, data / "objects.parquet")

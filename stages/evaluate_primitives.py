@@ -13,10 +13,12 @@ from graspwgan.gan.sampling import load_critic, load_generator
 from graspwgan.objects.datasets import load_split
 from graspwgan.reports.table1 import (
     evaluate_primitives,
+    present_methods,
     table1_cells,
     table1_markdown,
     table1_metrics,
 )
+from graspwgan.sim.engine import trial_engine
 
 app = typer.Typer(add_completion=False)
 
@@ -27,7 +29,8 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitiv
     p = Params.load(params)
     generator, _ = load_generator(model)
     objects = load_split("primitives", "test")
-    records, div = evaluate_primitives(objects, generator, p, critic=load_critic(model))
+    with trial_engine(p.engine):
+        records, div = evaluate_primitives(objects, generator, p, critic=load_critic(model))
     trials = records.assign(grasp=records["grasp"].map(lambda g: np.asarray(g).tolist()))
     write_parquet(trials, "data/evaluation/primitives_trials.parquet")
     cells = table1_cells(records)
@@ -35,13 +38,13 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitiv
     write_text(table1_markdown(records, div), reports / "table1.md")
     metrics = table1_metrics(records, div)
     write_json(metrics, reports / "metrics" / "primitives.json")
-    rates = ", ".join(f"{m} {100 * metrics[m]['total']:.1f}%" for m in
-                      ("baseline", "baseline_fitting", "gan"))
+    methods = present_methods(records)
+    rates = ", ".join(f"{m} {100 * metrics[m]['total']:.1f}%" for m in methods)
     cov = metrics.get("coverage", {})
     n = p.evaluate_primitives.diversity_samples
     covered = f"; GAN coverage@{n} {100 * cov[f'coverage_at_{n}']:.1f}%" if cov else ""
-    summary(f"evaluate_primitives: {len(objects)} objects × 3 methods: {rates}{covered} "
-            f"→ {reports / 'table1.md'}")
+    summary(f"evaluate_primitives: {len(objects)} objects × {len(methods)} methods: {rates}"
+            f"{covered} → {reports / 'table1.md'}")
 
 
 if __name__ == "__main__":

@@ -22,6 +22,7 @@ from graspwgan.reports.ycb import (
     ycb_markdown,
     ycb_metrics,
 )
+from graspwgan.sim.engine import trial_engine
 
 app = typer.Typer(add_completion=False)
 
@@ -34,7 +35,8 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/ycb"),
     gan = load_ycb_gan(model, p)
     ranker = load_ranker(ranker_path)
     objects = load_split("ycb", "test")
-    trials, scenes = evaluate_ycb(objects, gan, ranker, p)
+    with trial_engine(p.engine):
+        trials, scenes = evaluate_ycb(objects, gan, ranker, p)
     timing = median_timing([time_methods(o, gan.generator, ranker, cfg, p.camera, p.gpd)
                             for o in objects])
     trials = trials.assign(grasp=trials["grasp"].map(lambda g: np.asarray(g).tolist()))

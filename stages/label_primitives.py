@@ -11,6 +11,7 @@ from graspwgan.core.progress import summary
 from graspwgan.core.runner import run_app
 from graspwgan.data.labels import primitive_labels
 from graspwgan.objects.datasets import load_split
+from graspwgan.sim.engine import trial_engine
 
 app = typer.Typer(add_completion=False)
 
@@ -20,7 +21,8 @@ def main(params: Path = Path("params.yaml"),
          out: Path = Path("data/labels/primitives.parquet"),
          metrics_out: Path = Path("reports/metrics/labels_primitives.json")) -> None:
     p = Params.load(params)
-    labels, stats = primitive_labels(load_split("primitives", "train"), p)
+    with trial_engine(p.engine):
+        labels, stats = primitive_labels(load_split("primitives", "train"), p)
     write_parquet(labels, out)
     write_json(stats, metrics_out)
     summary(f"label_primitives: {len(labels)} grasps for {labels.object_id.nunique()} objects; "

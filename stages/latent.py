@@ -14,6 +14,7 @@ from graspwgan.core.runner import run_app
 from graspwgan.gan.sampling import load_generator
 from graspwgan.objects.datasets import load_split
 from graspwgan.reports.latent import latent_study
+from graspwgan.sim.engine import trial_engine
 
 app = typer.Typer(add_completion=False)
 
@@ -26,7 +27,8 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitiv
     objects = load_split("primitives", "test")
     fig_dir = reports / "figures" / "latent"
     fig_dir.mkdir(parents=True, exist_ok=True)
-    metrics, _ = latent_study(objects, generator, p, fig_dir)
+    with trial_engine(p.engine):
+        metrics, _ = latent_study(objects, generator, p, fig_dir)
     write_json(metrics, reports / "metrics" / "latent.json")
     m = metrics["mean"]
     grid = p.latent.grid

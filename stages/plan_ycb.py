@@ -11,6 +11,7 @@ from graspwgan.core.params import (
 from graspwgan.core.progress import summary
 from graspwgan.core.runner import run_app
 from graspwgan.objects.ycb import objects_from_table
+from graspwgan.sim.engine import trial_engine
 from graspwgan.ycb.candidates import read_images
 from graspwgan.ycb.plans import plan_ycb
 
@@ -23,7 +24,8 @@ def main(params: Path = Path("params.yaml"), data: Path = Path("data/ycb")) -> N
     table = read_parquet(data / "objects.parquet", "YCB objects table")
     train = table[table["split"] == "train"].reset_index(drop=True)
     objects = objects_from_table(train, data / "meshes")
-    plans = plan_ycb(objects, read_images(data / "images.npz"), p)
+    with trial_engine(p.engine):
+        plans = plan_ycb(objects, read_images(data / "images.npz"), p)
     write_parquet(plans, data / "plans.parquet")
     lifted = int(plans["success"].sum()) if len(plans) else 0
     summary(f"plan_ycb: {len(objects)} training objects, {len(plans)} planned grasps, "

@@ -11,6 +11,7 @@ from graspwgan.core.params import (
 from graspwgan.core.progress import summary
 from graspwgan.core.runner import run_app
 from graspwgan.objects.ycb import objects_from_table
+from graspwgan.sim.engine import trial_engine
 from graspwgan.ycb.candidates import YcbImages, image_angles, sample_ycb, write_images
 
 app = typer.Typer(add_completion=False)
@@ -22,7 +23,8 @@ def main(params: Path = Path("params.yaml"), data: Path = Path("data/ycb")) -> N
     cfg = p.sample_ycb
     table = read_parquet(data / "objects.parquet", "YCB objects table")
     objects = objects_from_table(table, data / "meshes")
-    candidates, images = sample_ycb(objects, table["split"].tolist(), p)
+    with trial_engine(p.engine):
+        candidates, images = sample_ycb(objects, table["split"].tolist(), p)
     write_parquet(candidates, data / "candidates.parquet")
     ids = [o.object_id for o in objects]
     write_images(YcbImages(ids, image_angles(cfg.image_rotations), images), data / "images.npz")

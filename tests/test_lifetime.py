@@ -31,6 +31,22 @@ evaluate_trials([box] * 400, [grasps[i % len(grasps)] for i in range(400)], None
                 p.simulation, p.hand, workers=2)
 """
 
+RAY = """
+from graspwgan.baselines.planner import plan_grasps
+from graspwgan.core.lifetime import exit_on_sigterm
+from graspwgan.core.params import EngineConfig, Params
+from graspwgan.scene.spec import PrimitiveObject
+from graspwgan.sim.engine import evaluate_trials, trial_engine
+
+exit_on_sigterm()
+p = Params.load("params.yaml")
+box = PrimitiveObject("box", "box", (0.05, 0.06, 0.08), 0.1, 1.0)
+grasps = plan_grasps(box, p.planner, 4)
+with trial_engine(EngineConfig("ray", "")):  # a private Ray instance: its agents, workers
+    evaluate_trials([box] * 400, [grasps[i % len(grasps)] for i in range(400)], None,
+                    p.simulation, p.hand, workers=2)
+"""
+
 POOL = """
 import time
 from graspwgan.core.lifetime import exit_on_sigterm
@@ -95,12 +111,26 @@ def _wait(condition, seconds: float) -> bool:
     return condition()
 
 
-@pytest.mark.parametrize("script", [EVALUATE, POOL], ids=["trial-engine", "process-pool"])
+def _running_ray_task(pid: int) -> bool:
+    """A Ray worker below `pid` is running a chunk of trials (its title names the task)."""
+    for child in _descendants(pid):
+        try:
+            if Path(f"/proc/{child}/cmdline").read_bytes().startswith(b"ray::_run_chunk"):
+                return True
+        except OSError:
+            pass
+    return False
+
+
+@pytest.mark.parametrize("script", [EVALUATE, POOL, RAY],
+                         ids=["trial-engine", "process-pool", "ray-instance"])
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
 def test_killing_the_main_process_leaves_no_worker(sig: int, script: str) -> None:
     proc = subprocess.Popen([sys.executable, "-c", script], cwd=REPO)
+    started = ((lambda: _running_ray_task(proc.pid)) if script is RAY
+               else (lambda: len(_descendants(proc.pid)) >= 3))
     try:
-        assert _wait(lambda: len(_descendants(proc.pid)) >= 3, 60), "workers never started"
+        assert _wait(started, 60), "workers never started"
         time.sleep(1.0)  # the workers are simulating
         family = _descendants(proc.pid)
         os.kill(proc.pid, sig)

@@ -8,6 +8,12 @@ through `$SHELL -c`, and a shell that does not `exec` its last command (dash, DV
 that is not a shell (`die_with_owner`). A stage turns SIGTERM
 into a normal exit (`SystemExit`), so its `finally` blocks run: temporary outputs are removed
 and the worker pool is shut down, and nothing half-written is left behind.
+
+Some libraries start processes built to outlive a crash of their starter, out of reach of
+the parent-death signal: Ray's private instance leaves its dashboard and runtime-env agents
+running after the stage that started it is SIGKILLed (still alive 47 s later). For those,
+`reap_when_gone` starts a reaper that follows this process's descendants and kills the ones
+still alive once it has ended, however it ended.
 """
 
 from __future__ import annotations
@@ -15,6 +21,7 @@ from __future__ import annotations
 import ctypes
 import os
 import signal
+import subprocess
 import sys
 import threading
 import time
@@ -101,3 +108,56 @@ def exit_on_sigterm() -> None:
         raise SystemExit(128 + signum)
 
     signal.signal(signal.SIGTERM, handler)
+
+
+def reap_when_gone(poll_s: float = 0.5) -> None:
+    """Start a reaper process: once this process has ended, it kills every process it saw
+    descend from it that is still alive (Linux only: it reads /proc)."""
+    if _proc_stat(os.getpid()) is None:
+        return
+    subprocess.Popen([sys.executable, "-m", "graspwgan.core.lifetime", str(os.getpid()),
+                      str(poll_s)], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                     stderr=subprocess.DEVNULL, start_new_session=True)
+
+
+def _descendants(root: int) -> dict[int, str]:
+    """pid -> start time of every live process below `root`."""
+    children: dict[int, list[int]] = {}
+    starts: dict[int, str] = {}
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit() and (stat := _proc_stat(int(entry.name))) is not None:
+            children.setdefault(stat[2], []).append(int(entry.name))
+            starts[int(entry.name)] = stat[3]
+    found, todo = {}, list(children.get(root, []))
+    while todo:
+        pid = todo.pop()
+        found[pid] = starts[pid]
+        todo += children.get(pid, [])
+    return found
+
+
+def _alive(pid: int, started: str) -> bool:
+    stat = _proc_stat(pid)
+    return stat is not None and stat[1] not in ENDED and stat[3] == started
+
+
+def _reap(root: int, poll_s: float) -> None:
+    """The reaper's loop: follow `root`'s descendants while it lives, then kill them."""
+    stat = _proc_stat(root)
+    if stat is None:
+        return
+    seen: dict[int, str] = {}
+    while _alive(root, stat[3]):
+        seen.update(_descendants(root))
+        time.sleep(poll_s)
+    seen.pop(os.getpid(), None)
+    for pid, started in seen.items():
+        if _alive(pid, started):
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+
+
+if __name__ == "__main__":
+    _reap(int(sys.argv[1]), float(sys.argv[2]))

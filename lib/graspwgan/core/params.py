@@ -105,6 +105,22 @@ class SimulationConfig:
 
 
 @dataclass(frozen=True)
+class EngineConfig:
+    """Section `engine`: where trials run. Records do not depend on it (tests/test_ray.py), so
+    no stage lists it as a param: moving a run onto a cluster reruns nothing.
+
+    backend: `local`, the trial engine's own process pool of `simulation.workers`; `ray`, one
+    Ray task per chunk. ray_address: "" starts a private Ray instance on this machine with
+    `simulation.workers` CPUs (stopped when the stage ends); "auto" joins the cluster this
+    machine belongs to (`ray start --head` / `ray start --address ...`); "ray://host:10001"
+    connects as a Ray client.
+    """
+
+    backend: Literal["local", "ray"] = "local"
+    ray_address: str = ""
+
+
+@dataclass(frozen=True)
 class ModelConfig:
     """Section `model` of params.yaml."""
 
@@ -478,6 +494,7 @@ class Params:
     evaluate_ycb: EvaluateYcbConfig
     latent: LatentConfig
     own_objects: dict[str, OwnObjectsConfig]
+    engine: EngineConfig = field(default_factory=EngineConfig)
 
     def __post_init__(self) -> None:
         cam = self.camera  # other cameras (the GPD sampler's cloud views) may have other sizes

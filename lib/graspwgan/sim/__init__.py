@@ -10,5 +10,5 @@ __getattr__, __dir__, __all__ = attach(__name__, {
     ],
     "postures": ["postures"],
     "trial": ["REASONS", "Trial", "TrialOutcome", "check_grasp", "compiled_model", "run_trial"],
-    "engine": ["evaluate_trials", "simulate_table"],
+    "engine": ["evaluate_trials", "simulate_table", "trial_engine"],
 })

@@ -11,7 +11,9 @@ chunk ever finished, the pool itself is broken (a script without an `if __name__
 "__main__":` guard under spawn, workers that cannot import graspwgan) and the run stops with a
 `WorkerPoolError` instead of recording every trial as a failure. Workers
 die with the process that started them (`graspwgan.core.lifetime`), and an interrupted run
-drops its queued chunks instead of waiting for them.
+drops its queued chunks instead of waiting for them. Inside `trial_engine` with
+`engine.backend: ray` the same chunks run as Ray tasks (`graspwgan.sim.ray_engine`), for a
+cluster of machines; the records are the same.
 """
 
 from __future__ import annotations
@@ -19,9 +21,10 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import signal
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
+from contextlib import contextmanager
 
 import numpy as np
 import pandas as pd
@@ -29,7 +32,7 @@ import pandas as pd
 from graspwgan.core.errors import WorkerPoolError
 from graspwgan.core.grasp import GRASP_DIM, TYPE
 from graspwgan.core.lifetime import die_with_parent
-from graspwgan.core.params import HandConfig, SimulationConfig
+from graspwgan.core.params import EngineConfig, HandConfig, SimulationConfig
 from graspwgan.core.progress import make_progress
 from graspwgan.scene.spec import SceneObject
 from graspwgan.sim.trial import TrialOutcome, failed, grasp_type_name, run_trial
@@ -40,6 +43,21 @@ Task = tuple[int, SceneObject, np.ndarray, float]
 # Tests set this to a file path: the first worker to see the path missing creates it and dies,
 # which exercises the retry path exactly once.
 CRASH_ONCE_ENV = "GRASPWGAN_TEST_CRASH_ONCE"
+
+
+_ENGINE = [EngineConfig()]  # the innermost `trial_engine`; local by default
+
+
+@contextmanager
+def trial_engine(engine: EngineConfig) -> Iterator[None]:
+    """Run the trials of this block where `engine` says (`engine` params section). A context,
+    not an argument, because where trials run changes no result: the stages set it once
+    around their work instead of passing it through every function that simulates."""
+    _ENGINE.append(engine)
+    try:
+        yield
+    finally:
+        _ENGINE.pop()
 
 
 NO_GRASP = "none"  # the grasp_type of a method's "no grasp" (a NaN stand-in), never a type
@@ -131,6 +149,7 @@ def evaluate_trials(objects: Sequence[SceneObject], grasps: np.ndarray,
     """Run trial i = (objects[i], grasps[i], yaws[i]) for all i; one row per trial, by index.
 
     `workers` defaults to `cfg.workers`; 1 runs in this process (same records, no spawn cost).
+    Inside `trial_engine` with the ray backend, the chunks run as Ray tasks instead.
     """
     grasps = np.asarray(grasps, dtype=np.float64).reshape(len(objects), -1)
     yaws = np.zeros(len(objects)) if yaws is None else np.asarray(yaws, dtype=np.float64)
@@ -139,8 +158,14 @@ def evaluate_trials(objects: Sequence[SceneObject], grasps: np.ndarray,
     tasks: list[Task] = [(i, o, grasps[i], float(yaws[i])) for i, o in enumerate(objects)]
     workers = cfg.workers if workers is None else workers
     chunks = _chunks(tasks, cfg.chunk_size)
+    engine = _ENGINE[-1]
     with _progress(progress, len(tasks)) as advance:
-        if workers <= 1:
+        if engine.backend == "ray":
+            from graspwgan.sim.ray_engine import run_on_ray
+
+            records = run_on_ray(chunks, _run_chunk, _died, hand_cfg, cfg, engine, workers,
+                                 advance)
+        elif workers <= 1:
             records = []
             for c in chunks:
                 records += _run_chunk(c, hand_cfg, cfg)
