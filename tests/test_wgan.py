@@ -521,3 +521,17 @@ def test_params_grasp_points_sit_on_the_axis_of_planner_labels():
             point = g[:3] + rotate_vec(g[3:7], model.grasp_points[int(np.argmax(g[7:]))])
             radii.append(np.hypot(point[0], point[1]))
     assert np.percentile(radii, 90) < 0.01, np.percentile(radii, [50, 90, 100])
+
+
+def test_the_critic_ranks_the_gans_own_samples_best_first() -> None:
+    from graspwgan.gan.networks import Critic
+    from graspwgan.gan.sampling import critic_ranked, critic_scores
+
+    torch.manual_seed(0)
+    generator, critic = Generator(MODEL, DEPTH).eval(), Critic(MODEL, DEPTH).eval()
+    image = np.full((32, 32), 0.6, dtype=np.float32)
+    pool = types_to_one_hot(sample_grasps(generator, image[None], n_per_image=16, seed=4))[0]
+    top = critic_ranked(generator, critic, image, 5, 16, seed=4)
+    scores = critic_scores(critic, generator, image, pool)
+    np.testing.assert_array_equal(top, pool[np.argsort(-scores, kind="stable")[:5]])
+    assert np.all(np.diff(critic_scores(critic, generator, image, top)) <= 0)
