@@ -57,11 +57,11 @@ simulation:            # grasp trial protocol and judge (graspwgan.sim.trial), e
   chunk_size: 8        # trials per task sent to a worker
   max_retries: 2       # a task whose worker died is retried this many times
 
-engine:                # where trials run (graspwgan.sim.engine); the records are the same either way,
-                       # so no stage lists this section: changing it reruns nothing
-  backend: local       # local: a process pool of simulation.workers | ray: Ray tasks (docs/benchmarks.md)
-  ray_address: ""      # ray: "" = a private Ray instance here with simulation.workers CPUs; "auto" = the
-                       # cluster of `ray start`; "ray://host:10001" = a Ray client connection
+engine:                # where trials run (graspwgan.sim.engine); the records are the same either
+                       # way, so no stage lists this section: changing it reruns nothing
+  backend: local       # local: a process pool of simulation.workers | ray: Ray tasks
+  ray_address: ""      # ray: "" = a private Ray instance here with simulation.workers CPUs;
+                       # "auto" = the cluster of `ray start`; "ray://host:10001" = a Ray client
 
 model:                 # generator and critic (graspwgan.gan.networks), after the paper's Fig. 2
   latent_dim: 2        # z ~ U[-1,1]^latent_dim; 2 for the paper's Fig. 3 latent grid
