@@ -14,11 +14,12 @@ import time
 
 import numpy as np
 import pandas as pd
+from bench_simulation import timed as timed_trials  # benchmarks/ is the script's path
 
 from graspwgan.baselines.planner import plan_grasps
 from graspwgan.core.params import EngineConfig, Params
 from graspwgan.objects.primitives import objects_from_table, sample_primitives
-from graspwgan.sim.engine import evaluate_trials, trial_engine
+from graspwgan.sim.engine import trial_engine
 from graspwgan.sim.ray_engine import connect
 
 
@@ -31,11 +32,9 @@ def planner_trials(params: Params, n: int) -> tuple[list, np.ndarray]:
 
 def timed(objs, grasps, params: Params, workers: int, engine: EngineConfig
           ) -> tuple[pd.DataFrame, float]:
+    """bench_simulation's timed trials, run where `engine` says."""
     with trial_engine(engine):
-        start = time.perf_counter()
-        records = evaluate_trials(objs, grasps, None, params.simulation, params.hand,
-                                  workers=workers)
-        return records, time.perf_counter() - start
+        return timed_trials(objs, grasps, params.simulation, params.hand, workers)
 
 
 def main() -> None:
