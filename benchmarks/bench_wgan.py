@@ -2,12 +2,13 @@
 
     python benchmarks/bench_wgan.py [--rows 4096] [--threads 2] [--params params.yaml]
     python benchmarks/bench_wgan.py --shards data/shards/primitives
+    python benchmarks/bench_wgan.py --generation-only
 
 Synthetic shards shaped like the real ones (random depth images, valid random grasps) are
 written to a temporary directory, or `--shards` trains on real ones (which repeat their
 images: the footprint frame reads each distinct image once); model and train settings come
-from params.yaml (device forced to CPU). Goals: data wait < 10% of training time; >= 10,000
-grasps/s generated on CPU.
+from params.yaml (device forced to CPU). Goals: data wait < 10% of training time; >= 100,000
+grasps/s generated on CPU for 1,024 images x 10 in the footprint frame (issue 18).
 """
 
 from __future__ import annotations
@@ -59,8 +60,10 @@ def bench_training(shards: Path, model: ModelConfig, cfg: TrainConfig, cam: Came
     return run_epoch(state, data, cfg, torch.device("cpu"))
 
 
-def bench_sampling(model: ModelConfig, cam: CameraConfig) -> tuple[float, float]:
-    """(median latency in ms of 5 grasps for one image, grasps/s for 1,024 images x 10)."""
+def bench_sampling(model: ModelConfig, cam: CameraConfig, rounds: int = 3
+                   ) -> tuple[float, dict[str, list[float]]]:
+    """(median latency in ms of 5 grasps for one image, grasps/s for 1,024 random images x 10
+    in each frame, and headings/s of those images alone, per round; frames alternate)."""
     from graspwgan.gan.networks import Generator
 
     depth = DepthRange(cam.near, cam.far)
@@ -73,12 +76,31 @@ def bench_sampling(model: ModelConfig, cam: CameraConfig) -> tuple[float, float]
         sample_grasps(generator, one, 5, seed=i)
         times.append(time.perf_counter() - t0)
     batch = np.random.default_rng(1).uniform(depth.near, depth.far, (1024, 32, 32))
-    sample_grasps(generator, batch, 10)
-    t0 = time.perf_counter()
-    for i in range(3):
-        sample_grasps(generator, batch, 10, seed=i)
-    rate = 3 * 1024 * 10 / (time.perf_counter() - t0)
-    return 1e3 * statistics.median(times), rate
+    frames = {kind: Generator(dataclasses.replace(model, frame=kind), depth, cam).eval()
+              for kind in ("world", "footprint")}
+    rates: dict[str, list[float]] = {"world": [], "footprint": [], "headings": []}
+    for r in range(rounds):
+        for kind, gen in frames.items():
+            sample_grasps(gen, batch, 10, seed=r)
+            t0 = time.perf_counter()
+            sample_grasps(gen, batch, 10, seed=r)
+            rates[kind].append(1024 * 10 / (time.perf_counter() - t0))
+        t0 = time.perf_counter()
+        frames["footprint"].frame.headings(batch)
+        rates["headings"].append(1024 / (time.perf_counter() - t0))
+    return 1e3 * statistics.median(times), rates
+
+
+def report_generation(model: ModelConfig, cam: CameraConfig) -> None:
+    """Print `bench_sampling`'s figures."""
+    latency, rates = bench_sampling(model, cam)
+    print(f"generation: 5 grasps for one image {latency:.2f} ms (median of 50), "
+          f"{model.frame} frame")
+    for kind in ("world", "footprint"):
+        print(f"generation, 1,024 random images x 10 grasps, {kind} frame: "
+              + ", ".join(f"{r:,.0f}" for r in rates[kind]) + " grasps/s (goal >= 100,000)")
+    print("footprint headings of those 1,024 images alone: "
+          + ", ".join(f"{r:,.0f}" for r in rates["headings"]) + " images/s")
 
 
 def main() -> None:
@@ -88,6 +110,8 @@ def main() -> None:
     parser.add_argument("--params", type=Path, default=Path("params.yaml"))
     parser.add_argument("--shards", type=Path, default=None,
                         help="train on these shards instead of synthetic ones")
+    parser.add_argument("--generation-only", action="store_true",
+                        help="time the generation alone, in both frames")
     parser.add_argument("--batch-size", type=int, default=None,
                         help="override train.primitives.batch_size (the README's 7,731 "
                              "samples/s were measured at 128)")
@@ -99,6 +123,9 @@ def main() -> None:
     if args.batch_size is not None:
         cfg = dataclasses.replace(cfg, batch_size=args.batch_size)
     cam = load_section(args.params, "camera", CameraConfig)
+    if args.generation_only:
+        report_generation(model, cam)
+        return
     with tempfile.TemporaryDirectory() as tmp:
         shards = args.shards or Path(tmp) / "bench"
         if args.shards is None:
@@ -111,9 +138,7 @@ def main() -> None:
                   f"{100 * m['data_wait_fraction']:.1f}% (goal < 10%); paper-scale epoch "
                   f"({PAPER_ROWS} rows) ≈ {PAPER_ROWS / m['samples_per_s']:.0f} s, "
                   f"500 epochs ≈ {500 * PAPER_ROWS / m['samples_per_s'] / 3600:.1f} h")
-    latency, rate = bench_sampling(model, cam)
-    print(f"generation: 5 grasps for one image {latency:.2f} ms (median of 50); "
-          f"1,024 images x 10 grasps: {rate:,.0f} grasps/s (goal >= 10,000)")
+    report_generation(model, cam)
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+from scipy.spatial import ConvexHull, QhullError
 from test_wgan import DEPTH, MODEL, TRAIN, write_toy_shards
 
 from graspwgan.core.errors import ConfigError
@@ -24,7 +25,7 @@ from graspwgan.gan.heading import (
 from graspwgan.gan.networks import Generator, from_network_space, to_network_space
 from graspwgan.gan.sampling import load_generator, sample_grasps
 from graspwgan.gan.trainer import save_model, train
-from graspwgan.scene.depth import render_depth
+from graspwgan.scene.depth import object_points, render_depth
 from graspwgan.scene.spec import PrimitiveObject
 
 BOX = PrimitiveObject("box", "box", (0.09, 0.05, 0.08), mass=0.1, friction=1.0)
@@ -53,6 +54,42 @@ def test_repeated_images_are_read_once_with_the_same_headings(camera: CameraConf
     assert np.array_equal(together, np.array(alone, dtype=np.float32))
     assert len(set(together.tolist())) == 3
     assert footprint_headings(images[:0], camera, 0.004).shape == (0,)
+
+
+def _qhull_heading(depth: np.ndarray, cam: CameraConfig, margin: float) -> float:
+    """The heading as the project first computed it, one Qhull hull per image: the oracle
+    of the all-at-once hull."""
+    points, keep = object_points(depth[None], cam, margin)
+    xy = points[0][keep[0], :2]
+    if len(xy) < 3:
+        return 0.0
+    try:
+        hull = xy[ConvexHull(xy).vertices]
+    except QhullError:
+        return 0.0
+    edges = np.roll(hull, -1, axis=0) - hull
+    candidates = np.arctan2(edges[:, 1], edges[:, 0]) % (np.pi / 2)
+    c, s = np.cos(candidates), np.sin(candidates)
+    length, width = np.ptp(hull @ np.stack([c, s]), 0), np.ptp(hull @ np.stack([-s, c]), 0)
+    best = int(np.argmin(length * width))
+    return float((candidates[best] + (np.pi / 2 if width[best] > length[best] else 0)) % np.pi)
+
+
+def test_all_at_once_headings_are_the_per_image_qhull_ones_bit_for_bit(
+        camera: CameraConfig) -> None:
+    """Random images (hundreds of points, a fan-shaped cloud), boxes, lying and standing
+    cylinders (a round footprint: near-ties between rectangles) and spheres; and images with
+    0, 1, 2 and collinear object pixels."""
+    rng = np.random.default_rng(5)
+    shapes = [BOX, LYING, PrimitiveObject("can", "cylinder", (0.07, 0.07, 0.1), 0.1, 1.0),
+              PrimitiveObject("ball", "sphere", (0.06, 0.06, 0.06), 0.1, 1.0)]
+    rendered = [render_depth(o, camera, y) for o in shapes for y in rng.uniform(-3, 3, 12)]
+    sparse = np.full((4, 32 * 32), camera.far)
+    sparse[1, 500], sparse[2, [500, 530]], sparse[3, 496:503] = 0.5, 0.5, 0.5
+    images = np.concatenate([rng.uniform(camera.near, camera.far, (64, 32 * 32)),
+                             np.stack(rendered).reshape(len(rendered), -1), sparse])
+    expected = np.array([_qhull_heading(d, camera, 0.004) for d in images], dtype=np.float32)
+    assert np.array_equal(footprint_headings(images, camera, 0.004), expected)
 
 
 def test_box_heading_turns_with_the_box_whichever_side_is_longer(camera: CameraConfig) -> None:

@@ -15,9 +15,10 @@ around the back-projected object points (table points dropped), seen from above.
 the hull edges lie on the box's edges, so this is exact up to the pixel sampling. Of the 50
 default test boxes, 39 are within 0.1°, 48 within 5°, the other two 7° and 15° off (the latter
 3.8 x 3.4 cm); a 9 x 5 cm box over a full turn: median 0°, at most 5° (tests/test_heading.py).
-About 0.4 ms a distinct image on one core. For round footprints it is arbitrary but harmless: their
-grasps are symmetric about z. It is defined modulo π, so an asymmetric object's grasps jump
-by a half turn in this frame where its heading wraps: YCB objects stay in the world frame.
+About 0.15 ms a distinct image on one core, all images at once (graspwgan.gan.hulls). For
+round footprints it is arbitrary but harmless: their grasps are symmetric about z. It is
+defined modulo π, so an asymmetric object's grasps jump by a half turn in this frame where
+its heading wraps: YCB objects stay in the world frame.
 """
 
 from __future__ import annotations
@@ -29,9 +30,12 @@ import torch
 from scipy.spatial import ConvexHull, QhullError
 
 from graspwgan.core.params import CameraConfig
-from graspwgan.scene.depth import object_points
+from graspwgan.gan.hulls import convex_hulls, pad_by_group, surely_inside_octagon
+from graspwgan.scene.depth import object_mask, object_points, ray_directions
 
 FRAMES = ("world", "footprint")
+FEW_IMAGES = 16  # below this many distinct images, Qhull image by image is faster
+TIE = 1e-12  # relative: areas (or sides) this close may rank either way by rounding
 
 
 @dataclass(frozen=True)
@@ -58,20 +62,19 @@ class HeadingFrame:
 
 def footprint_headings(depth_images: np.ndarray, cam: CameraConfig,
                        table_margin: float) -> np.ndarray:
-    """`footprint_heading` of each image; the back-projection is done for all at once.
+    """`footprint_heading` of each image, all images at once.
 
     Each distinct image is read once: a shard repeats its images (an image per label, and a
     round object's rotations look alike: 878 distinct in the 8,608 rows of the default
-    primitives shard), and the hull is most of the cost."""
+    primitives shard). The hulls and rectangles of all distinct images are then found
+    together, in numpy: a Qhull call per image cost ~0.5 ms, ten times the generator's own
+    time for ten grasps of the image (docs/benchmarks.md)."""
     if len(depth_images) == 0:
         return np.zeros(0, dtype=np.float32)
     images = np.ascontiguousarray(depth_images).reshape(len(depth_images), -1)
     keys = images.view(np.dtype((np.void, images.dtype.itemsize * images.shape[1]))).ravel()
     _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
-    points, keep = object_points(images[first], cam, table_margin)
-    distinct = np.array([_long_side_angle(p[k, :2]) for p, k in zip(points, keep, strict=True)],
-                        dtype=np.float32)
-    return distinct[inverse.ravel()]
+    return _long_side_angles(images[first], cam, table_margin).astype(np.float32)[inverse.ravel()]
 
 
 def footprint_heading(depth: np.ndarray, cam: CameraConfig, table_margin: float) -> float:
@@ -79,9 +82,46 @@ def footprint_heading(depth: np.ndarray, cam: CameraConfig, table_margin: float)
     return float(footprint_headings(np.asarray(depth)[None], cam, table_margin)[0])
 
 
+def _long_side_angles(depth: np.ndarray, cam: CameraConfig, table_margin: float
+                      ) -> np.ndarray:
+    """Long-side direction in [0, π) of the minimum-area rectangle around each image's
+    object points (`object_points`, seen from above); 0 where they span no area.
+
+    Rotating calipers: one side of that rectangle lies on a hull edge, so only the hull
+    edges' directions are tried. Where two rectangles are as small (a mirror-symmetric
+    footprint) or the smallest is a square, the choice between them rests on rounding and on
+    the order of the hull's vertices; those images (5 % of the default primitives shard's)
+    go through `_long_side_angle`, the per-image Qhull path, so that every heading is the one
+    earlier runs trained on."""
+    if len(depth) < FEW_IMAGES:
+        return _qhull_angles(depth, cam, table_margin)
+    dirs, origin = ray_directions(cam), np.asarray(cam.pos, dtype=np.float64)
+    metres = np.asarray(depth, dtype=np.float64)
+    keep = object_mask(metres, cam, table_margin)
+    # Every pixel is read once, in float32, to drop most of the points; the hull is then
+    # found exactly, in float64, from the rest.
+    near = np.asarray(depth, dtype=np.float32)
+    x = np.float32(origin[0]) + dirs[:, 0].astype(np.float32) * near
+    y = np.float32(origin[1]) + dirs[:, 1].astype(np.float32) * near
+    reach = float(np.abs(origin).max()) + float(near.max(initial=0.0))  # |rays| are 1
+    image, pixel = np.nonzero(keep & ~surely_inside_octagon(x, y, keep, reach))
+    along_ray = metres[image, pixel]
+    xy = origin[:2] + dirs[pixel, :2] * along_ray[:, None]  # exactly object_points' x, y
+    vertices, hull_image = convex_hulls(xy, image, len(depth))
+    angles, tie = _min_area_angles(*pad_by_group(vertices, hull_image, len(depth)))
+    if tie.any():
+        angles[tie] = _qhull_angles(depth[tie], cam, table_margin)
+    return angles
+
+
+def _qhull_angles(depth: np.ndarray, cam: CameraConfig, table_margin: float) -> np.ndarray:
+    """`_long_side_angles` image by image, each hull by Qhull."""
+    points, kept = object_points(depth, cam, table_margin)
+    return np.array([_long_side_angle(p[k, :2]) for p, k in zip(points, kept, strict=True)])
+
+
 def _long_side_angle(xy: np.ndarray) -> float:
-    """Long-side direction of the minimum-area rectangle around points xy (rotating calipers:
-    one of the rectangle's sides lies on a hull edge)."""
+    """`_long_side_angles` of one image's points (N, 2), its hull by Qhull."""
     if len(xy) < 3:
         return 0.0
     try:
@@ -97,6 +137,30 @@ def _long_side_angle(xy: np.ndarray) -> float:
     best = int(np.argmin(length * width))
     angle = candidates[best] + (np.pi / 2 if width[best] > length[best] else 0.0)
     return float(angle % np.pi)
+
+
+def _min_area_angles(hull: np.ndarray, size: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Long-side angle of the minimum-area rectangle on each hull edge's direction, and
+    whether the choice is a near-tie (`TIE`): two rectangles as small, or a square."""
+    j = np.arange(hull.shape[1])[None]
+    following = np.where(j + 1 < size[:, None], j + 1, 0)
+    edges = np.take_along_axis(hull, following[..., None], axis=1) - hull
+    candidates = np.arctan2(edges[..., 1], edges[..., 0]) % (np.pi / 2)    # (B, H)
+    c, s = np.cos(candidates), np.sin(candidates)
+    along = hull @ np.stack([c, s], axis=1)                               # (B, points, cands)
+    across = hull @ np.stack([-s, c], axis=1)
+    length, width = np.ptp(along, axis=1), np.ptp(across, axis=1)
+    area = np.where(j < size[:, None], length * width, np.inf)
+    best = area.argmin(axis=1)[:, None]
+    angle = np.take_along_axis(candidates, best, 1)[:, 0]
+    length = np.take_along_axis(length, best, 1)[:, 0]
+    width = np.take_along_axis(width, best, 1)[:, 0]
+    angle = (angle + np.where(width > length, np.pi / 2, 0.0)) % np.pi
+    near = area <= area.min(axis=1, keepdims=True) * (1 + TIE)
+    other = near & (candidates != np.take_along_axis(candidates, best, 1))
+    tie = other.any(axis=1) | (np.abs(width - length) <= TIE * length)
+    valid = size >= 3
+    return np.where(valid, angle, 0.0), valid & tie
 
 
 def turn_about_z(grasps: torch.Tensor, angle: torch.Tensor) -> torch.Tensor:

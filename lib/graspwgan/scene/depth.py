@@ -8,6 +8,8 @@ the first surface; rays that hit nothing, or hit beyond `far`, read `far`; hits 
 
 from __future__ import annotations
 
+import functools
+
 import mujoco
 import numpy as np
 
@@ -29,6 +31,12 @@ def camera_axes(cam: CameraConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def ray_directions(cam: CameraConfig) -> np.ndarray:
     """Unit ray directions (H*W, 3) through the pixel centres, row-major from the top left."""
+    return _ray_directions(cam).copy()
+
+
+@functools.lru_cache(maxsize=8)
+def _ray_directions(cam: CameraConfig) -> np.ndarray:
+    """`ray_directions`, once per camera: it costs more than a heading of one image."""
     forward, right, up = camera_axes(cam)
     half_h = np.tan(np.deg2rad(cam.fovy_deg) / 2)
     half_w = half_h * cam.width / cam.height
@@ -46,7 +54,15 @@ def object_points(depth_images: np.ndarray, cam: CameraConfig,
     (B, H*W) of those on the object: hits short of `far` and above `table_margin`."""
     depth = np.asarray(depth_images, dtype=np.float64).reshape(len(depth_images), -1)
     points = np.asarray(cam.pos) + ray_directions(cam)[None] * depth[..., None]
-    return points, (depth < cam.far - 1e-6) & (points[..., 2] > table_margin)
+    return points, object_mask(depth, cam, table_margin)
+
+
+def object_mask(depth: np.ndarray, cam: CameraConfig, table_margin: float) -> np.ndarray:
+    """The pixels (B, H*W) of depth images (B, H*W) in metres that hit the object: short of
+    `far`, and back-projected above `table_margin` (z computed as in `object_points`)."""
+    depth = np.asarray(depth, dtype=np.float64)
+    height = cam.pos[2] + ray_directions(cam)[:, 2] * depth
+    return (depth < cam.far - 1e-6) & (height > table_margin)
 
 
 class DepthRenderer:
