@@ -1,10 +1,12 @@
-"""Wall time of evaluate_primitives (planner, planner on fitted shape, GAN; all simulated).
+"""Table 1 on fresh test objects, and the wall time of evaluate_primitives.
 
-Times the stage's library call on `--objects` test primitives (a third of each shape, drawn
-like the pipeline's test split) with the trained generator in models/primitives, and prints
-each method's success on these objects. Needs a trained model (`dvc repro`).
+Runs the stage's library call (planner, planner on the fitted shape, GAN, the critic's pick
+of the GAN's samples; both judge protocols) on `--objects` test primitives (a third of each
+shape, drawn like the pipeline's test split, at seeded yaws) with the trained networks in
+models/primitives, and writes the whole Table 1 report for them (`--out`). Needs trained
+models (`dvc repro`). The success-coverage study is left out: it is 90 objects at any size.
 
-    python benchmarks/bench_evaluate.py [--objects 3000] [--workers 2]
+    python benchmarks/bench_evaluate.py [--objects 3000] [--workers 2] [--out FILE]
 """
 
 from __future__ import annotations
@@ -16,9 +18,14 @@ from pathlib import Path
 import typer
 
 from graspwgan.core.params import Params
-from graspwgan.gan.sampling import load_generator
+from graspwgan.gan.sampling import load_critic, load_generator
 from graspwgan.objects.primitives import objects_from_table, sample_primitives
-from graspwgan.reports.table1 import evaluate_primitives
+from graspwgan.reports.table1 import (
+    METHOD_NAMES,
+    against_baseline,
+    evaluate_primitives,
+    table1_markdown,
+)
 
 PARAMS = Path(__file__).resolve().parents[1] / "params.yaml"
 
@@ -31,20 +38,34 @@ def seeded_test_primitives(params: Params, n: int) -> list:
     return objects_from_table(table[table.split == "test"])
 
 
-def main(objects: int = 3000, workers: int = 2) -> None:
+def main(objects: int = 3000, workers: int = 2, out: Path | None = None) -> None:
     params = Params.load(PARAMS)
     test = seeded_test_primitives(params, objects)
     params = dataclasses.replace(
-        params, simulation=dataclasses.replace(params.simulation, workers=workers))
+        params, simulation=dataclasses.replace(params.simulation, workers=workers),
+        evaluate_primitives=dataclasses.replace(params.evaluate_primitives, coverage_objects=0))
     generator, _ = load_generator("models/primitives")
     start = time.perf_counter()
-    records, _ = evaluate_primitives(test, generator, params, progress=False)
+    records, div = evaluate_primitives(test, generator, params, progress=False,
+                                       critic=load_critic("models/primitives"))
     total = time.perf_counter() - start
-    print(f"evaluate_primitives: {len(test)} objects x 3 methods = {len(records)} trials on "
-          f"{workers} workers in {total:.0f} s ({len(records) / total:.1f} trials/s overall)")
-    rates = records.groupby(["method", "shape"])["success"].mean().unstack() * 100
-    rates["total"] = records.groupby("method")["success"].mean() * 100
-    print(f"success (%) on these objects:\n{rates.round(1).to_string()}")
+    print(f"evaluate_primitives: {len(test)} objects x {records['method'].nunique()} methods = "
+          f"{len(records)} trials on {workers} workers in {total:.0f} s "
+          f"({len(records) / total:.1f} trials/s overall)")
+    for method, per in against_baseline(records).items():
+        print(f"{METHOD_NAMES[method]} - Baseline, paired: " + "; ".join(
+            f"{col} {100 * d['diff']:+.1f} points ({100 * d['low']:+.1f} to "
+            f"{100 * d['high']:+.1f})" for col, d in per.items()))
+    report = table1_markdown(records, div)
+    if out is not None:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(report.replace("# Table 1 — grasp success on primitives",
+                                      f"# Table 1 on {len(test)} fresh test primitives", 1)
+                       + f"\nMade by `python benchmarks/bench_evaluate.py --objects {objects}` "
+                       f"in {total:.0f} s on {workers} workers.\n")
+        print(f"report: {out}")
+    else:
+        print(report)
 
 
 if __name__ == "__main__":

@@ -73,6 +73,9 @@ def repo(tmp_path_factory) -> Path:
             (dest / stale).unlink(missing_ok=True)
     write_profile(PARAMS, TINY, dest / "params.yaml")
     _run(dest, "git", "init", "-q", "-b", "main")
+    # One cache for every copy of the session: a later module's copy (the queue's sweep)
+    # restores the stages an earlier one ran from DVC's run-cache instead of rerunning them.
+    _dvc(dest, "cache", "dir", "--local", str(tmp_path_factory.getbasetemp() / "dvc-cache"))
     _run(dest, "git", "add", "-A")
     _run(dest, "git", "commit", "-qm", "tiny profile")
     return dest

@@ -1,6 +1,9 @@
 """A parameter sweep with DVC's experiment queue, as the README documents it: two queued
 learning rates on the tiny profile, run by two queue workers, compared with one readable
-`dvc exp show`, and no worker left behind."""
+`dvc exp show`, and no worker left behind.
+
+The sweep is of the YCB training's rate: only it and the stages after it rerun (the rest comes
+from the run-cache the session's copies share), so the test costs a third of a full sweep."""
 
 from __future__ import annotations
 
@@ -22,7 +25,7 @@ def _queue_busy(repo) -> bool:  # noqa: F811
 def test_queued_sweep_runs_and_compares(repo):  # noqa: F811
     for lr in ("1e-3", "5e-4"):
         assert "Queued experiment" in _dvc(repo, "exp", "run", "--queue", "-S",
-                                           f"train.primitives.lr={lr}")
+                                           f"train.ycb.lr={lr}")
     _dvc(repo, "queue", "start", "-j", "2")
     deadline = time.monotonic() + 900
     while _queue_busy(repo):
@@ -31,8 +34,8 @@ def test_queued_sweep_runs_and_compares(repo):  # noqa: F811
     status = _dvc(repo, "queue", "status")
     assert status.count("Success") == 2, status
     table = _dvc(repo, "exp", "show", "--md", "--drop", ".*", "--keep",
-                 r"Experiment|^train\.primitives\.lr$|^gan\.total$")
-    assert "0.001" in table and "0.0005" in table and "gan.total" in table
+                 r"Experiment|^train\.ycb\.lr$|^gan\.best_of_k$")
+    assert "0.001" in table and "0.0005" in table and "gan.best_of_k" in table
     workers = subprocess.run(["pgrep", "-f", "dvc.*exp queue-worker"], capture_output=True,
                              text=True).stdout.split()
     assert workers == [], "queue workers outlived the sweep"

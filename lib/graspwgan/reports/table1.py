@@ -24,7 +24,14 @@ from graspwgan.core.progress import track
 from graspwgan.core.rotations import quat_to_mat
 from graspwgan.gan.sampling import critic_scores, sample_grasps, types_to_one_hot
 from graspwgan.reports.coverage import ObjectSets, coverage_metrics, single_grasp_coverage
-from graspwgan.reports.tables import PROTOCOLS, firmness, markdown_grid, rate_cells, reason_counts
+from graspwgan.reports.tables import (
+    PROTOCOLS,
+    firmness,
+    markdown_grid,
+    paired_difference,
+    rate_cells,
+    reason_counts,
+)
 from graspwgan.scene.depth import DepthRenderer
 from graspwgan.scene.spec import PrimitiveObject
 from graspwgan.sim.engine import NO_GRASP, evaluate_trials, simulate_table
@@ -34,8 +41,6 @@ METHOD_NAMES = {"baseline": "Baseline", "baseline_fitting": "Baseline with fitti
                 "gan": "GAN", "gan_critic": "GAN, critic's pick"}
 SHAPE_NAMES = {"box": "Box", "cylinder": "Cylinder", "sphere": "Sphere"}
 PAPER_TOTALS = {"baseline": 0.935, "baseline_fitting": 0.787, "gan": 0.905}
-
-
 
 
 def object_yaws(n: int, seed: int) -> np.ndarray:
@@ -158,6 +163,7 @@ def table1_markdown(records: pd.DataFrame, div: dict) -> str:
         "The grasps of protocol 1 that also keep the object within the shift and turn bounds "
         "while it is pushed along ±x, ±y, ±z in turn.", "",
         markdown_grid(pushed, "shape", "method", names), "",
+        *against_baseline_markdown(records, names), "",
         "## Beside the paper (total)", "",
         "| | " + " | ".join(METHOD_NAMES[m] for m in methods) + " |",
         "|---" * (len(methods) + 1) + "|",
@@ -177,6 +183,28 @@ def table1_markdown(records: pd.DataFrame, div: dict) -> str:
         f"{div['types_per_object']:.2f} distinct grasp types per object; type share: {share}.",
         "", *coverage_markdown(div.get("coverage")),
     ])
+
+
+def against_baseline(records: pd.DataFrame) -> dict[str, dict[str, dict[str, float]]]:
+    """Each method's success minus the Baseline's on the same objects, per protocol, paired
+    (graspwgan.reports.tables.paired_difference)."""
+    return {m: {col: paired_difference(records, m, "baseline", col) for col in PROTOCOLS}
+            for m in present_methods(records) if m != "baseline"}
+
+
+def against_baseline_markdown(records: pd.DataFrame, names: dict[str, str]) -> list[str]:
+    """The paired differences as a table: points, with their 95% interval."""
+    diffs = against_baseline(records)
+    if not diffs:
+        return []
+    rows = [f"| {names[m]} | " + " | ".join(
+        f"{100 * d['diff']:+.1f} ({100 * d['low']:+.1f} to {100 * d['high']:+.1f})"
+        for d in per.values()) + " |" for m, per in diffs.items()]
+    return ["## Against the Baseline, paired", "",
+            "Success minus the Baseline's, in points, over the same objects at the same yaws "
+            "(95% interval of the mean per-object difference).", "",
+            "| | " + " | ".join(PROTOCOLS.values()) + " |",
+            "|---" * (len(PROTOCOLS) + 1) + "|", *rows]
 
 
 def coverage_markdown(cov: dict | None) -> list[str]:
@@ -218,6 +246,11 @@ def table1_metrics(records: pd.DataFrame, div: dict) -> dict:
         target[row.shape.lower()] = round(float(row.rate), 4)
         if row.shape == "Total" and row.protocol == "success":
             method["trials"] = int(row.trials)
+    out["minus_baseline"] = {
+        m: {("lift" if col == "success" else "disturbance"): {
+            k: v if k == "objects" else round(float(v), 4) for k, v in d.items()}
+            for col, d in per.items()}
+        for m, per in against_baseline(records).items()}
     out["gan_diversity"] = {k: v for k, v in div.items() if not isinstance(v, dict)}
     if div.get("coverage"):
         out["coverage"] = {k: round(float(v), 4) for k, v in div["coverage"].items()}

@@ -66,6 +66,25 @@ def markdown_grid(cells: pd.DataFrame, row: str, column: str, rename: dict[str, 
 PROTOCOLS = {"success": "lift and hold (firm)", "disturb_success": "lift, hold and 6 pushes"}
 
 
+def paired_difference(records: pd.DataFrame, method: str, reference: str,
+                      success: str = "success", pair: str = "object_id") -> dict[str, float]:
+    """Success rate of `method` minus `reference` over the objects both were tried on, with a
+    95% interval: the mean of the per-object differences ± z·sd/√n.
+
+    Both methods face the same objects at the same yaws, so their outcomes are paired: an
+    object that no method holds costs both. The difference of two Wilson intervals ignores
+    that and is about twice as wide."""
+    a, b = (records[records["method"] == m].set_index(pair)[success].astype(float)
+            for m in (method, reference))
+    if not (a.index.is_unique and b.index.is_unique):
+        raise ValueError(f"paired_difference: more than one trial per {pair} and method")
+    d = (a - b.reindex(a.index)).dropna()
+    n = len(d)
+    half = Z95 * float(d.std(ddof=1)) / np.sqrt(n) if n > 1 else float("nan")
+    mean = float(d.mean()) if n else float("nan")
+    return {"diff": mean, "low": mean - half, "high": mean + half, "objects": n}
+
+
 def firmness(records: pd.DataFrame, column: str) -> pd.DataFrame:
     """Medians over the successful trials per value of `column`: how firmly they hold."""
     ok = records[records["success"]]
