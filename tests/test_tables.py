@@ -35,3 +35,17 @@ def test_paired_difference_needs_one_trial_per_object_and_method() -> None:
     records = _records(np.ones(3, bool), np.zeros(3, bool))
     with pytest.raises(ValueError, match="more than one trial per object_id"):
         paired_difference(pd.concat([records, records]), "a", "b")
+
+
+def test_clustered_pairs_widen_the_interval_when_a_cluster_repeats_one_outcome() -> None:
+    """Ten objects, eight yaws each: `a` beats `b` on every yaw of two objects. As 80
+    independent scenes that looks certain; as ten objects it is two of ten."""
+    first = np.zeros(80, bool)
+    first[:16] = True
+    records = _records(first, np.zeros(80, bool))
+    records["object"] = [int(o[1:]) // 8 for o in records["object_id"]]
+    plain = paired_difference(records, "a", "b", pair=["object", "object_id"])
+    clustered = paired_difference(records, "a", "b", pair=["object", "object_id"],
+                                  cluster="object")
+    assert plain["diff"] == clustered["diff"] == pytest.approx(0.2)
+    assert clustered["high"] - clustered["low"] > 2 * (plain["high"] - plain["low"])

@@ -97,7 +97,7 @@ def _owner_through_shells(pid: int) -> int | None:
 
 def _watch_owner(owner: int, started: str, sig: int) -> None:
     """`sig` once `owner` has ended; the start time tells a reused pid from the owner."""
-    while (stat := _proc_stat(owner)) is not None and stat[1] not in ENDED and stat[3] == started:
+    while _alive(owner, started):
         time.sleep(1.0)
     os.kill(os.getpid(), sig)
 
@@ -137,6 +137,7 @@ def _descendants(root: int) -> dict[int, str]:
 
 
 def _alive(pid: int, started: str) -> bool:
+    """Is `pid` running, and still the process that started at `started` (not a reused pid)?"""
     stat = _proc_stat(pid)
     return stat is not None and stat[1] not in ENDED and stat[3] == started
 

@@ -118,14 +118,14 @@ def filter_stats(trials: pd.DataFrame, kept: pd.DataFrame, n_objects: int) -> di
     }
 
 
-def _novelty(grasps: np.ndarray, i: int, kept: list[int], near: np.ndarray,
+def _novelty(types: np.ndarray, i: int, kept: list[int], near: np.ndarray,
              angles: np.ndarray, angle_deg: float) -> int | None:
     """0: a grasp type not kept yet; 1: a new approach or place of a kept type; 2: a new
-    heading of a kept grasp; None: a kept grasp already (near it and turned within the angle)."""
+    heading of a kept grasp; None: a kept grasp already (near it and turned within the angle).
+    `types`: each grasp's type index."""
     kept_near = [j for j in kept if near[i, j]]
     if any(angles[i, j] <= angle_deg for j in kept_near):
         return None
-    types = grasp_type_index(grasps)
     if not any(types[j] == types[i] for j in kept):
         return 0
     return 2 if kept_near else 1
@@ -138,10 +138,11 @@ def select_modes(grasps: np.ndarray, k: int, points_in_palm: np.ndarray, radius:
     equals; grasps that are the same as a kept one are never kept. Indices in choice order."""
     near = covers(grasps, grasps, points_in_palm, radius, angle_deg)
     angles = rotation_angles(grasps, grasps)
+    types = grasp_type_index(grasps)
     kept: list[int] = []
     while len(kept) < k:
         scored = [(n, i) for i in range(len(grasps)) if i not in kept
-                  if (n := _novelty(grasps, i, kept, near, angles, angle_deg)) is not None]
+                  if (n := _novelty(types, i, kept, near, angles, angle_deg)) is not None]
         if not scored:
             break
         kept.append(min(scored)[1])

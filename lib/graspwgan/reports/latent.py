@@ -131,9 +131,10 @@ def plot_latent_map(grasps: np.ndarray, success: np.ndarray, axis: np.ndarray, t
 def split_constant_panels(panels: list[tuple]) -> tuple[list[tuple], list[str]]:
     """The panels whose values vary over the grid, and a 'name = value' note for each one that
     does not: a one-colour panel says nothing its title could not. At least one panel stays."""
-    varying = [p for p in panels if np.ptp(p[1]) > 1e-6]
-    constant = [f"{name} = {_panel_value(name, values[0])}" for name, values, *_ in panels
-                if np.ptp(values) <= 1e-6]
+    varies = [bool(np.ptp(values) > 1e-6) for _, values, *_ in panels]
+    varying = [p for p, v in zip(panels, varies, strict=True) if v]
+    constant = [f"{name} = {_panel_value(name, values[0])}"
+                for (name, values, *_), v in zip(panels, varies, strict=True) if not v]
     return (varying or panels[:1]), (constant if varying else constant[1:])
 
 

@@ -273,16 +273,16 @@ def evaluate_primitives(objects: list[PrimitiveObject], generator, params: Param
     many = gan_grasps(generator, images, cfg.diversity_samples, cfg.seed + 1)
     learned = {"gan": gan_grasps(generator, images, 1, cfg.seed)[:, 0]}
     if critic is not None:
-        learned["gan_critic"] = critic_picks(critic, generator, images, many,
-                                             _half_turn(params))
+        scores = sample_scores(critic, generator, images, many, _half_turn(params))
+        learned["gan_critic"] = many[np.arange(len(many)), scores.argmax(axis=1)]
     trials = method_grasps(objects, yaws, images, learned, params.camera, params.fitting,
                            params.planner, progress)
     records = simulate_table(trials, objects, params.simulation, params.hand, progress)
     div = diversity(many)
     div["samples_per_object"] = cfg.diversity_samples
     if critic is not None and cfg.coverage_objects > 0:
-        div["coverage"] = coverage(objects, yaws, images, many, records, generator, critic,
-                                   params, progress)
+        div["coverage"] = coverage(objects, yaws, many, scores, records, generator, params,
+                                   progress)
     return records, div
 
 
@@ -292,11 +292,11 @@ def _half_turn(params: Params) -> bool:
     return train is not None and train.symmetry == "half_turn"
 
 
-def critic_picks(critic, generator, images: np.ndarray, samples: np.ndarray, half_turn: bool
-                 ) -> np.ndarray:
-    """(N, 11): of each image's samples, the one its critic scores highest (the GAN ranking
-    its own grasps, with no simulator in the loop)."""
-    return np.stack([s[int(np.argmax(critic_scores(critic, generator, image, s, half_turn)))]
+def sample_scores(critic, generator, images: np.ndarray, samples: np.ndarray, half_turn: bool
+                  ) -> np.ndarray:
+    """(N, n): the critic's score of each image's samples; its pick of them, the argmax, is
+    the GAN ranking its own grasps with no simulator in the loop."""
+    return np.stack([critic_scores(critic, generator, image, s, half_turn)
                      for image, s in zip(images, samples, strict=True)])
 
 
@@ -313,13 +313,13 @@ def reference_grasps(obj: PrimitiveObject, yaw: float, planner_cfg) -> np.ndarra
     return rotate_grasps_about_z(np.stack(grasps), yaw)
 
 
-def coverage(objects: list[PrimitiveObject], yaws: np.ndarray, images: np.ndarray,
-             samples: np.ndarray, records: pd.DataFrame, generator, critic, params: Params,
+def coverage(objects: list[PrimitiveObject], yaws: np.ndarray, samples: np.ndarray,
+             scores: np.ndarray, records: pd.DataFrame, generator, params: Params,
              progress: bool = True) -> dict:
-    """Success–coverage of the GAN's samples against each object's simulated planner
-    candidates, and the coverage of the two baselines' single grasps, on a subset."""
+    """Success–coverage of the GAN's samples, ranked by their critic `scores`, against each
+    object's simulated planner candidates, and the coverage of the two baselines' single
+    grasps, on a subset."""
     cfg = params.evaluate_primitives
-    half_turn = _half_turn(params)
     idx = coverage_subset(len(objects), cfg.coverage_objects)
     refs = [reference_grasps(objects[i], float(yaws[i]), params.planner) for i in idx]
     jobs = [(i, g) for i, r in zip(idx, refs, strict=True) for g in r]
@@ -335,8 +335,7 @@ def coverage(objects: list[PrimitiveObject], yaws: np.ndarray, images: np.ndarra
         ref_ok, start = ok[start:start + len(r)], start + len(r)
         lo = n_ref + j * cfg.diversity_samples
         sets.append(ObjectSets(r, ref_ok, samples[i], ok[lo:lo + cfg.diversity_samples],
-                               critic_scores(critic, generator, images[i], samples[i],
-                                             half_turn)))
+                               scores[i]))
     points = np.asarray(generator.cfg.grasp_points, dtype=np.float64)
     out = coverage_metrics(sets, points, cfg.coverage_radius, cfg.coverage_angle_deg)
     ids = {objects[i].object_id for i in idx}

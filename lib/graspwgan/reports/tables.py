@@ -67,22 +67,35 @@ PROTOCOLS = {"success": "lift and hold (firm)", "disturb_success": "lift, hold a
 
 
 def paired_difference(records: pd.DataFrame, method: str, reference: str,
-                      success: str = "success", pair: str = "object_id") -> dict[str, float]:
-    """Success rate of `method` minus `reference` over the objects both were tried on, with a
-    95% interval: the mean of the per-object differences ± z·sd/√n.
+                      success: str = "success", pair: str | list[str] = "object_id",
+                      cluster: str | None = None) -> dict[str, float]:
+    """Success rate of `method` minus `reference` over the objects (or scenes: the `pair`
+    columns) both were tried on, with a 95% interval of the mean per-pair difference.
 
     Both methods face the same objects at the same yaws, so their outcomes are paired: an
     object that no method holds costs both. The difference of two Wilson intervals ignores
-    that and is about twice as wide."""
-    a, b = (records[records["method"] == m].set_index(pair)[success].astype(float)
+    that and is about twice as wide. With `cluster` (a column of `pair`), pairs of one
+    cluster (the yaws of one YCB object) are not taken as independent: the standard error is
+    the cluster-robust one, from each cluster's summed deviations."""
+    keys = [pair] if isinstance(pair, str) else list(pair)
+    a, b = (records[records["method"] == m].set_index(keys)[success].astype(float)
             for m in (method, reference))
     if not (a.index.is_unique and b.index.is_unique):
-        raise ValueError(f"paired_difference: more than one trial per {pair} and method")
+        raise ValueError(f"paired_difference: more than one trial per {', '.join(keys)} and "
+                         "method")
     d = (a - b.reindex(a.index)).dropna()
     n = len(d)
-    half = Z95 * float(d.std(ddof=1)) / np.sqrt(n) if n > 1 else float("nan")
-    mean = float(d.mean()) if n else float("nan")
-    return {"diff": mean, "low": mean - half, "high": mean + half, "objects": n}
+    if n < 2:
+        return {"diff": float(d.mean()) if n else float("nan"), "low": float("nan"),
+                "high": float("nan"), "objects": n}
+    mean = float(d.mean())
+    if cluster is None:
+        se = float(d.std(ddof=1)) / np.sqrt(n)
+    else:
+        sums = (d - mean).groupby(level=cluster).sum()
+        g = len(sums)
+        se = float(np.sqrt(g / max(g - 1, 1) * (sums**2).sum())) / n
+    return {"diff": mean, "low": mean - Z95 * se, "high": mean + Z95 * se, "objects": n}
 
 
 def firmness(records: pd.DataFrame, column: str) -> pd.DataFrame:

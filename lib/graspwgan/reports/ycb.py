@@ -47,7 +47,13 @@ from graspwgan.gan.sampling import (
     sample_grasps,
     types_to_one_hot,
 )
-from graspwgan.reports.tables import firmness, markdown_grid, rate_cells, reason_counts
+from graspwgan.reports.tables import (
+    firmness,
+    markdown_grid,
+    paired_difference,
+    rate_cells,
+    reason_counts,
+)
 from graspwgan.scene.depth import DepthRenderer
 from graspwgan.scene.spec import MeshObject
 from graspwgan.sim.engine import simulate_table
@@ -233,12 +239,42 @@ def ycb_cells(scenes: pd.DataFrame) -> pd.DataFrame:
     return cells
 
 
+PAIRED_METRICS = ("best_of_k", "best_of_k_pushed")
+
+
+def against_discriminative(scenes: pd.DataFrame) -> dict[str, dict[str, dict[str, float]]]:
+    """Each method's best-of-k success minus the discriminative baseline's over the same
+    scenes (object and yaw), per protocol, paired; the yaws of one object are one cluster
+    (graspwgan.reports.tables.paired_difference)."""
+    return {m: {k: paired_difference(scenes, m, "discriminative", k, ["object_id", "scene"],
+                                     cluster="object_id")
+                for k in PAIRED_METRICS}
+            for m in METHODS if m != "discriminative"}
+
+
 def ycb_metrics(scenes: pd.DataFrame, timing: dict[str, float]) -> dict:
     """Flat metrics for `dvc metrics diff`."""
     out: dict = {"timing": {k: round(v, 6) for k, v in timing.items()}}
     for row in ycb_cells(scenes).itertuples(index=False):
         out.setdefault(row.method, {"scenes": int(row.trials)})[row.metric] = round(row.rate, 4)
+    out["minus_discriminative"] = {
+        m: {k: {key: v if key == "objects" else round(float(v), 4) for key, v in d.items()}
+            for k, d in per.items()}
+        for m, per in against_discriminative(scenes).items()}
     return out
+
+
+def _paired_markdown(scenes: pd.DataFrame, names: dict[str, str]) -> list[str]:
+    """`against_discriminative` as a table: points, with their 95% interval."""
+    rows = [f"| {names[m]} | " + " | ".join(
+        f"{100 * d['diff']:+.1f} ({100 * d['low']:+.1f} to {100 * d['high']:+.1f})"
+        for d in per.values()) + " |" for m, per in against_discriminative(scenes).items()]
+    return ["## Against the discriminative baseline, paired", "",
+            "Best-of-k success minus the discriminative baseline's, in points, over the same "
+            "scenes (95% interval of the mean per-scene difference; the yaws of one object "
+            "count as one cluster, not as independent scenes).", "",
+            "| | " + " | ".join(names[k] for k in PAIRED_METRICS) + " |",
+            "|---" * (len(PAIRED_METRICS) + 1) + "|", *rows, ""]
 
 
 def ycb_markdown(trials: pd.DataFrame, scenes: pd.DataFrame, timing: dict[str, float],
@@ -270,6 +306,7 @@ def ycb_markdown(trials: pd.DataFrame, scenes: pd.DataFrame, timing: dict[str, f
         "'pushes': protocol 1 (lift and hold, the firm judge); with: protocol 2 (the same "
         "grasps pushed along ±x, ±y, ±z in turn). Judge: docs/simulation.md.", "",
         markdown_grid(cells, "metric", "method", names), "",
+        *_paired_markdown(scenes, names),
         *paper,
         f"## Per object (successful scenes of {cfg.yaws_per_object})", "",
         per_object.to_markdown(), "",
