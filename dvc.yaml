@@ -206,6 +206,31 @@ stages:
             x: step
             cache: false
 
+  train_success:
+    cmd: python -m stages.train_success
+    deps:
+      - stages/train_success.py
+      - lib/graspwgan/__init__.py
+      - lib/graspwgan/core
+      - lib/graspwgan/scene
+      - lib/graspwgan/objects
+      - lib/graspwgan/sim
+      - lib/graspwgan/baselines
+      - lib/graspwgan/gan
+      - data/primitives/objects.parquet
+      - models/primitives/generator.pt
+    params:
+      - train_success
+      - camera
+      - simulation
+      - hand
+    outs:
+      - models/success/primitives.pt
+      - data/evaluation/success_trials.parquet
+    metrics:
+      - reports/metrics/success.json:
+          cache: false
+
   evaluate_primitives:
     cmd: python -m stages.evaluate_primitives
     deps:
@@ -221,6 +246,7 @@ stages:
       - data/primitives/objects.parquet
       - models/primitives/generator.pt
       - models/primitives/critic.pt
+      - models/success/primitives.pt
     params:
       - evaluate_primitives
       - train.primitives

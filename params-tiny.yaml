@@ -36,6 +36,10 @@ sample_ycb:
   image_rotations: 2
 train_ranker:
   epochs: 2
+train_success:
+  samples_per_image: 2
+  ranker:
+    epochs: 2
 evaluate_ycb:
   yaws_per_object: 1
   timing_repeats: 1

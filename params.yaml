@@ -224,6 +224,26 @@ train_ranker:          # stage train_ranker (graspwgan.baselines.ranker): P(succ
   position_center: [0.0, 0.0, 0.1]  # m
   position_scale: 0.15               # m
 
+train_success:         # stage train_success (graspwgan.gan.success): P(lift | depth, grasp) of
+                       # the primitives GAN's samples, to rank them (Table 1's "ranker's pick")
+  seed: 0
+  yaws_per_object: 1   # seeded yaws of each training object: 600 x 1 x 8 = 4,800 trials
+  samples_per_image: 8 # GAN samples simulated per image
+  validation_share: 0.2  # of the training objects, held out to measure the ranker
+  ranker:              # the network and its training, as train_ranker's
+    seed: 0
+    conv_channels: [16, 32]
+    depth_features: 32
+    grasp_hidden: 32
+    hidden: [64, 64]
+    epochs: 30
+    batch_size: 64
+    lr: 1.0e-3
+    weight_decay: 1.0e-4
+    threshold: 0.5
+    position_center: [0.0, 0.0, 0.1]  # m
+    position_scale: 0.15               # m
+
 label_primitives:      # stage label_primitives: the planner's sim-verified grasps
   top_k: 8           # at most this many per object (paper: 2; params-paper-recipe.yaml)
   sim_filter: true   # keep only candidates that lift the object in simulation

@@ -23,7 +23,7 @@ import graspwgan.sim.hand as hand_module
 from graspwgan.baselines.planner import candidate_grasps
 from graspwgan.core.grasp import rotate_grasps_about_z
 from graspwgan.core.params import Params
-from graspwgan.reports.table1 import object_yaws
+from graspwgan.scene.depth import object_yaws
 from graspwgan.sim.engine import simulate_table
 from graspwgan.sim.trial import compiled_model
 

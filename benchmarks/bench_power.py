@@ -29,7 +29,7 @@ from bench_evaluate import seeded_test_primitives  # benchmarks/ is the script's
 from graspwgan.baselines.planner import candidate_grasps
 from graspwgan.core.grasp import rotate_grasps_about_z
 from graspwgan.core.params import Params, PlannerConfig
-from graspwgan.reports.table1 import object_yaws
+from graspwgan.scene.depth import object_yaws
 from graspwgan.scene.spec import PrimitiveObject
 from graspwgan.sim.engine import evaluate_trials, simulate_table
 

@@ -29,10 +29,9 @@ from graspwgan.reports.table1 import (
     METHODS,
     gan_grasps,
     method_grasps,
-    object_yaws,
-    render_test_images,
 )
 from graspwgan.reports.tables import PROTOCOLS, rate_cells
+from graspwgan.scene.depth import object_yaws, render_at_yaws
 from graspwgan.sim.engine import simulate_table
 
 REPO = Path(__file__).resolve().parents[1]
@@ -103,7 +102,7 @@ def main(objects: int = 150, workers: int = 2,
     test = seeded_test_primitives(params, objects)
     cfg = params.evaluate_primitives
     yaws = object_yaws(len(test), cfg.seed)
-    images = render_test_images(test, yaws, params.camera)
+    images = render_at_yaws(test, yaws, params.camera)
     generator, _ = load_generator(REPO / "models" / "primitives")
     gan = gan_grasps(generator, images, 1, cfg.seed)[:, 0]
     trials = method_grasps(test, yaws, images, {"gan": gan}, params.camera, params.fitting,

@@ -1,10 +1,12 @@
-"""Stage evaluate_primitives: Table 1 (planner, planner on fitted shape, GAN) in simulation."""
+"""Stage evaluate_primitives: Table 1 (planner, planner on fitted shape, GAN and its ranked
+picks) in simulation."""
 
 from pathlib import Path
 
 import numpy as np
 import typer
 
+from graspwgan.baselines.ranker import load_ranker
 from graspwgan.core.atomic import write_json, write_parquet, write_text
 from graspwgan.core.params import Params
 from graspwgan.core.progress import summary
@@ -25,12 +27,14 @@ app = typer.Typer(add_completion=False)
 
 @app.command(help=__doc__)
 def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitives"),
+         success: Path = Path("models/success/primitives.pt"),
          reports: Path = Path("reports")) -> None:
     p = Params.load(params)
     generator, _ = load_generator(model)
     objects = load_split("primitives", "test")
     with trial_engine(p.engine):
-        records, div = evaluate_primitives(objects, generator, p, critic=load_critic(model))
+        records, div = evaluate_primitives(objects, generator, p, critic=load_critic(model),
+                                           success=load_ranker(success))
     trials = records.assign(grasp=records["grasp"].map(lambda g: np.asarray(g).tolist()))
     write_parquet(trials, "data/evaluation/primitives_trials.parquet")
     cells = table1_cells(records)

@@ -347,6 +347,18 @@ class RankerConfig:
 
 
 @dataclass(frozen=True)
+class SuccessConfig:
+    """params.yaml `train_success`: what the success ranker of the primitives GAN's samples
+    learns from (graspwgan.gan.success), and its network (train_ranker's kind)."""
+
+    seed: int = field(metadata=bounded(ge=0))
+    yaws_per_object: int = field(metadata=bounded(ge=1))  # seeded yaws of each train object
+    samples_per_image: int = field(metadata=bounded(ge=1))  # GAN samples simulated per image
+    validation_share: float = field(metadata=bounded(ge=0, lt=1))  # objects held out, measured
+    ranker: RankerConfig
+
+
+@dataclass(frozen=True)
 class LabelConfig:
     """`label_primitives` (and the base of `label_ycb`): grasps kept per object (paper: 2)."""
 
@@ -486,6 +498,7 @@ class Params:
     sample_ycb: SampleYcbConfig
     plan_ycb: PlanYcbConfig
     train_ranker: RankerConfig
+    train_success: SuccessConfig
     label_primitives: PrimitiveLabelConfig
     label_ycb: YcbLabelConfig
     augment: dict[str, AugmentConfig]

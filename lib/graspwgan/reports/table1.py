@@ -5,13 +5,16 @@ on the true object: the planner's top grasp on the ground-truth shape ("baseline
 planner's top grasp on the superquadric fitted to the object's depth image
 ("baseline_fitting"); one GAN grasp from z ~ U[-1,1]^n ("gan"); and, when the critic is
 given, the GAN's own pick: the best-scored by its critic of the `diversity_samples` samples
-drawn for the diversity figures ("gan_critic"). On a subset of the test
+drawn for the diversity figures ("gan_critic"); when the success ranker is given
+(graspwgan.gan.success), its pick of the same samples ("gan_ranked"). On a subset of the test
 objects (`evaluate_primitives.coverage_objects`) the GAN's many samples are also simulated and
 compared with every simulated planner candidate: the success–coverage figures of
 `graspwgan.reports.coverage`.
 """
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 import pandas as pd
@@ -23,6 +26,7 @@ from graspwgan.core.params import CameraConfig, FitConfig, Params
 from graspwgan.core.progress import track
 from graspwgan.core.rotations import quat_to_mat
 from graspwgan.gan.sampling import critic_scores, sample_grasps, types_to_one_hot
+from graspwgan.gan.success import rank_samples
 from graspwgan.reports.coverage import ObjectSets, coverage_metrics, single_grasp_coverage
 from graspwgan.reports.tables import (
     PROTOCOLS,
@@ -32,28 +36,17 @@ from graspwgan.reports.tables import (
     rate_cells,
     reason_counts,
 )
-from graspwgan.scene.depth import DepthRenderer
+from graspwgan.scene.depth import object_yaws, render_at_yaws
 from graspwgan.scene.spec import PrimitiveObject
 from graspwgan.sim.engine import NO_GRASP, evaluate_trials, simulate_table
 
-METHODS = ("baseline", "baseline_fitting", "gan", "gan_critic")
+METHODS = ("baseline", "baseline_fitting", "gan", "gan_critic", "gan_ranked")
 METHOD_NAMES = {"baseline": "Baseline", "baseline_fitting": "Baseline with fitting",
-                "gan": "GAN", "gan_critic": "GAN, critic's pick"}
+                "gan": "GAN", "gan_critic": "GAN, critic's pick",
+                "gan_ranked": "GAN, ranker's pick"}
+RANKED_METHODS = {"critic": "gan_critic", "success": "gan_ranked"}  # the pick of the samples
 SHAPE_NAMES = {"box": "Box", "cylinder": "Cylinder", "sphere": "Sphere"}
 PAPER_TOTALS = {"baseline": 0.935, "baseline_fitting": 0.787, "gan": 0.905}
-
-
-def object_yaws(n: int, seed: int) -> np.ndarray:
-    """Seeded yaw of each test object, uniform over [-π, π)."""
-    return np.random.default_rng(seed).uniform(-np.pi, np.pi, size=n)
-
-
-def render_test_images(objects: list[PrimitiveObject], yaws: np.ndarray, cam: CameraConfig
-                       ) -> np.ndarray:
-    """Depth image (N, H, W) of each test object at its yaw."""
-    renderer = DepthRenderer(cam)
-    return np.stack([renderer.render_rotations(o, np.array([y]))[0]
-                     for o, y in zip(objects, yaws, strict=True)])
 
 
 def planner_top_grasp(obj: PrimitiveObject, planner_cfg) -> np.ndarray:
@@ -217,16 +210,20 @@ def coverage_markdown(cov: dict | None) -> list[str]:
         f"On {cov['objects']} test objects every planner candidate was simulated: "
         f"{cov['reference_good_per_object']:.2f} good grasps and "
         f"{cov['reference_types_per_object']:.2f} good grasp types per object (the reference "
-        f"set). The GAN's {n} samples per object, simulated and ranked by its critic; a good "
-        "grasp is covered by a successful sample of its type within the radius and angle "
-        "(docs/gan.md).", "",
+        f"set). The GAN's {n} samples per object, simulated and ranked by its critic or by "
+        "the success ranker; a good grasp is covered by a successful sample of its type "
+        "within the radius and angle (docs/gan.md).", "",
         "| | coverage | precision |", "|---|---|---|",
         f"| Baseline, its one grasp | {100 * cov['baseline_coverage_at_1']:.1f}% | – |",
         f"| Baseline with fitting, its one grasp | "
         f"{100 * cov['baseline_fitting_coverage_at_1']:.1f}% | – |",
-        *(f"| GAN, critic's top {k} | {100 * cov[f'coverage_at_{k}']:.1f}% | "
-          f"{100 * cov[f'precision_at_{k}']:.1f}% |" for k in sorted({1, 5, n})), "",
-        f"Success–coverage AUC {cov['auc']:.3f}; successful grasp types per object "
+        *(f"| GAN, {who} top {k} | {100 * cov[f'{pre}coverage_at_{k}']:.1f}% | "
+          f"{100 * cov[f'{pre}precision_at_{k}']:.1f}% |"
+          for who, pre in (("critic's", ""), ("ranker's", "ranked_")) if f"{pre}auc" in cov
+          for k in sorted({1, 5, n})), "",
+        f"Success–coverage AUC {cov['auc']:.3f} ranked by the critic"
+        + (f", {cov['ranked_auc']:.3f} by the success ranker" if "ranked_auc" in cov else "")
+        + "; successful grasp types per object "
         f"{cov['successful_types_per_object']:.2f} against the reference set's "
         f"{cov['reference_types_per_object']:.2f} (ratio {cov['successful_types_ratio']:.2f}); "
         f"grasp types among the {n} samples where the reference set has two or more "
@@ -263,25 +260,32 @@ def gan_grasps(generator, images: np.ndarray, n: int, seed: int) -> np.ndarray:
 
 
 def evaluate_primitives(objects: list[PrimitiveObject], generator, params: Params,
-                        progress: bool = True, critic=None) -> tuple[pd.DataFrame, dict]:
-    """Per-trial records of every method on `objects`, and GAN diversity statistics;
-    with `critic`, the success–coverage figures too (`div["coverage"]`; params sections:
-    evaluate_primitives, camera, fitting, planner, simulation, hand, train.primitives)."""
+                        progress: bool = True, critic=None, success=None
+                        ) -> tuple[pd.DataFrame, dict]:
+    """Per-trial records of every method on `objects`, and GAN diversity statistics. With
+    `critic`, its pick of the GAN's samples and the success–coverage figures (`div["coverage"]`);
+    with `success` (the success ranker, graspwgan.gan.success), its pick too, and the
+    coverage figures of its ranking. Params sections: evaluate_primitives, camera, fitting,
+    planner, simulation, hand, train.primitives."""
     cfg = params.evaluate_primitives
     yaws = object_yaws(len(objects), cfg.seed)
-    images = render_test_images(objects, yaws, params.camera)
+    images = render_at_yaws(objects, yaws, params.camera)
     many = gan_grasps(generator, images, cfg.diversity_samples, cfg.seed + 1)
     learned = {"gan": gan_grasps(generator, images, 1, cfg.seed)[:, 0]}
+    rankings: dict[str, np.ndarray] = {}
     if critic is not None:
-        scores = sample_scores(critic, generator, images, many, _half_turn(params))
-        learned["gan_critic"] = many[np.arange(len(many)), scores.argmax(axis=1)]
+        rankings["critic"] = sample_scores(critic, generator, images, many, _half_turn(params))
+    if success is not None:
+        rankings["success"] = rank_samples(success, images, many)
+    for name, scores in rankings.items():
+        learned[RANKED_METHODS[name]] = many[np.arange(len(many)), scores.argmax(axis=1)]
     trials = method_grasps(objects, yaws, images, learned, params.camera, params.fitting,
                            params.planner, progress)
     records = simulate_table(trials, objects, params.simulation, params.hand, progress)
     div = diversity(many)
     div["samples_per_object"] = cfg.diversity_samples
-    if critic is not None and cfg.coverage_objects > 0:
-        div["coverage"] = coverage(objects, yaws, many, scores, records, generator, params,
+    if "critic" in rankings and cfg.coverage_objects > 0:
+        div["coverage"] = coverage(objects, yaws, many, rankings, records, generator, params,
                                    progress)
     return records, div
 
@@ -314,11 +318,12 @@ def reference_grasps(obj: PrimitiveObject, yaw: float, planner_cfg) -> np.ndarra
 
 
 def coverage(objects: list[PrimitiveObject], yaws: np.ndarray, samples: np.ndarray,
-             scores: np.ndarray, records: pd.DataFrame, generator, params: Params,
+             rankings: dict[str, np.ndarray], records: pd.DataFrame, generator, params: Params,
              progress: bool = True) -> dict:
-    """Success–coverage of the GAN's samples, ranked by their critic `scores`, against each
-    object's simulated planner candidates, and the coverage of the two baselines' single
-    grasps, on a subset."""
+    """Success–coverage of the GAN's samples against each object's simulated planner
+    candidates, ranked by the critic's scores (`rankings["critic"]`) and, with the prefix
+    `ranked_`, by the success ranker's (`rankings["success"]`); and the coverage of the two
+    baselines' single grasps; on a subset."""
     cfg = params.evaluate_primitives
     idx = coverage_subset(len(objects), cfg.coverage_objects)
     refs = [reference_grasps(objects[i], float(yaws[i]), params.planner) for i in idx]
@@ -335,9 +340,15 @@ def coverage(objects: list[PrimitiveObject], yaws: np.ndarray, samples: np.ndarr
         ref_ok, start = ok[start:start + len(r)], start + len(r)
         lo = n_ref + j * cfg.diversity_samples
         sets.append(ObjectSets(r, ref_ok, samples[i], ok[lo:lo + cfg.diversity_samples],
-                               scores[i]))
+                               rankings["critic"][i]))
     points = np.asarray(generator.cfg.grasp_points, dtype=np.float64)
     out = coverage_metrics(sets, points, cfg.coverage_radius, cfg.coverage_angle_deg)
+    if "success" in rankings:
+        ranked = [dataclasses.replace(o, scores=rankings["success"][i])
+                  for o, i in zip(sets, idx, strict=True)]
+        figures = coverage_metrics(ranked, points, cfg.coverage_radius, cfg.coverage_angle_deg)
+        out.update({f"ranked_{k}": v for k, v in figures.items()
+                    if k == "auc" or k.startswith(("coverage_at_", "precision_at_"))})
     ids = {objects[i].object_id for i in idx}
     for method in ("baseline", "baseline_fitting"):
         rows = records[(records["method"] == method) & records["object_id"].isin(ids)]

@@ -105,3 +105,16 @@ class DepthRenderer:
 def render_depth(obj: PrimitiveObject, cam: CameraConfig, yaw: float = 0.0) -> np.ndarray:
     """One depth image of `obj` at rest rotated by `yaw` (convenience for tools and tests)."""
     return DepthRenderer(cam).render_rotations(obj, np.array([yaw]))[0]
+
+
+def object_yaws(n: int, seed: int) -> np.ndarray:
+    """Seeded yaw of each of `n` objects, uniform over [-π, π)."""
+    return np.random.default_rng(seed).uniform(-np.pi, np.pi, size=n)
+
+
+def render_at_yaws(objects: list[PrimitiveObject], yaws: np.ndarray, cam: CameraConfig
+                   ) -> np.ndarray:
+    """Depth image (N, H, W) of each object at its yaw."""
+    renderer = DepthRenderer(cam)
+    return np.stack([renderer.render_rotations(o, np.array([y]))[0]
+                     for o, y in zip(objects, yaws, strict=True)])

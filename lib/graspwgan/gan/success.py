@@ -1,0 +1,115 @@
+"""The success ranker of the GAN's samples: P(firm lift | depth image, grasp), learned from
+the generator's own samples of the training objects, simulated.
+
+The critic scores how label-like a grasp is, not whether it holds: its pick of 32 samples
+lifted less often than a random sample (docs/gan.md). A generator of many different grasps
+needs a ranker that knows which of them hold, as 6-DOF GraspNet pairs its sampler with an
+evaluator. This one is the discriminative baseline's network (graspwgan.baselines.ranker),
+trained on what it will rank: `samples_per_image` samples of each training object at
+`yaws_per_object` seeded yaws, each simulated under the judge's protocol 1. A share of the
+objects is held out to measure it: ROC AUC, and the success of its pick per image against a
+random sample's (the base rate) and the critic's.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from graspwgan.baselines.ranker import RankerNet, classification_metrics, predict, train_ranker
+from graspwgan.core.params import CameraConfig, HandConfig, SimulationConfig, SuccessConfig
+from graspwgan.gan.networks import Generator
+from graspwgan.gan.sampling import sample_grasps, types_to_one_hot
+from graspwgan.scene.depth import object_yaws, render_at_yaws
+from graspwgan.scene.spec import PrimitiveObject
+from graspwgan.sim.engine import evaluate_trials
+
+
+@dataclass(frozen=True)
+class SampleTrials:
+    """The simulated samples: one row per sample, and the depth image of each scene."""
+
+    trials: pd.DataFrame   # object_id, scene, yaw, sample, grasp, success, disturb_success, ...
+    images: np.ndarray     # (scenes, H, W); trials["scene"] indexes it
+
+
+def simulate_samples(objects: list[PrimitiveObject], generator: Generator, cfg: SuccessConfig,
+                     cam: CameraConfig, sim: SimulationConfig, hand: HandConfig,
+                     progress: bool = True) -> SampleTrials:
+    """`cfg.samples_per_image` GAN samples of every object at each of its seeded yaws, each
+    simulated (protocol 1 and the pushes)."""
+    scenes = [(o, y) for o, yaws in zip(objects, _yaws(len(objects), cfg), strict=True)
+              for y in yaws]
+    yaws = np.array([y for _, y in scenes])
+    images = render_at_yaws([o for o, _ in scenes], yaws, cam)
+    n = cfg.samples_per_image
+    grasps = types_to_one_hot(sample_grasps(generator, images, n, seed=cfg.seed)).reshape(-1, 11)
+    scene = np.repeat(np.arange(len(scenes)), n)
+    trials = evaluate_trials([scenes[i][0] for i in scene], grasps, yaws[scene], sim, hand,
+                             progress=progress)
+    trials = trials.assign(scene=scene, yaw=yaws[scene], sample=np.tile(np.arange(n), len(scenes)),
+                           grasp=list(grasps))
+    return SampleTrials(trials.reset_index(drop=True), images)
+
+
+def _yaws(n_objects: int, cfg: SuccessConfig) -> np.ndarray:
+    """(objects, yaws_per_object) seeded yaws."""
+    return object_yaws(n_objects * cfg.yaws_per_object, cfg.seed).reshape(n_objects, -1)
+
+
+def held_out_objects(object_ids: list[str], share: float, seed: int) -> set[str]:
+    """A seeded `share` of the objects, kept out of training to measure the ranker."""
+    ids = sorted(set(object_ids))
+    n = int(round(share * len(ids)))
+    if n == 0:
+        return set()
+    return set(np.random.default_rng(seed).choice(ids, size=n, replace=False).tolist())
+
+
+def fit_success_ranker(data: SampleTrials, cfg: SuccessConfig, on_epoch=None
+                       ) -> tuple[RankerNet, dict]:
+    """The ranker trained on the samples of all but the held-out objects, and its figures on
+    both parts (`ranker_metrics`)."""
+    trials = data.trials
+    held = held_out_objects(trials["object_id"].tolist(), cfg.validation_share, cfg.seed)
+    fit = trials[~trials["object_id"].isin(held)]
+    if fit.empty:
+        raise ValueError("train_success: every object is held out (validation_share too high "
+                         "for this few objects)")
+    net, history = train_ranker(data.images[fit["scene"].to_numpy()], np.stack(fit["grasp"]),
+                                fit["success"].to_numpy(bool), cfg.ranker, on_epoch)
+    metrics: dict = {"examples": len(fit), "positives": int(fit["success"].sum()),
+                     "final_loss": history[-1], "held_out_objects": len(held)}
+    for name, part in (("fit", fit), ("held_out", trials[trials["object_id"].isin(held)])):
+        if not part.empty:
+            metrics[name] = ranker_metrics(net, data.images, part, cfg)
+    return net, metrics
+
+
+def ranker_metrics(net: RankerNet, images: np.ndarray, part: pd.DataFrame, cfg: SuccessConfig
+                   ) -> dict:
+    """Classification figures of the ranker on `part`, and what ranking does with them: the
+    success of its pick per image against a random sample's (the base rate)."""
+    scores = score_samples(net, images, part)
+    ok = part["success"].to_numpy(bool)
+    out = classification_metrics(scores, ok, cfg.ranker.threshold)
+    picks = part.assign(_score=scores).sort_values(["scene", "_score"], ascending=[True, False])
+    out["pick_success"] = float(picks.groupby("scene").head(1)["success"].mean())
+    out["images"] = int(part["scene"].nunique())
+    return out
+
+
+def score_samples(net: RankerNet, images: np.ndarray, trials: pd.DataFrame) -> np.ndarray:
+    """The ranker's P(success) of each trial row's grasp on its scene's image."""
+    scores = np.zeros(len(trials))
+    for scene, rows in trials.groupby("scene", sort=False):
+        where = trials.index.get_indexer(rows.index)
+        scores[where] = predict(net, images[int(scene)], np.stack(rows["grasp"]))
+    return scores
+
+
+def rank_samples(net: RankerNet, images: np.ndarray, samples: np.ndarray) -> np.ndarray:
+    """(N, n): the ranker's P(success) of each image's samples (N, n, 11)."""
+    return np.stack([predict(net, image, s) for image, s in zip(images, samples, strict=True)])

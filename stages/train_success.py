@@ -1,0 +1,54 @@
+"""Stage train_success: the success ranker of the primitives GAN's samples, learned from the
+generator's own samples of the training objects, simulated."""
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import typer
+
+from graspwgan.baselines.ranker import save_ranker
+from graspwgan.core.atomic import write_json, write_parquet
+from graspwgan.core.params import Params
+from graspwgan.core.progress import make_progress, summary
+from graspwgan.core.runner import run_app
+from graspwgan.gan.sampling import load_generator
+from graspwgan.gan.success import fit_success_ranker, simulate_samples
+from graspwgan.objects.datasets import load_split
+from graspwgan.sim.engine import trial_engine
+
+app = typer.Typer(add_completion=False)
+
+
+@app.command(help=__doc__)
+def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitives"),
+         out: Path = Path("models/success/primitives.pt"),
+         metrics_out: Path = Path("reports/metrics/success.json")) -> None:
+    p = Params.load(params)
+    cfg = dataclasses.replace(p.train_success, ranker=dataclasses.replace(
+        p.train_success.ranker, near=p.camera.near, far=p.camera.far))
+    generator, _ = load_generator(model)
+    objects = load_split("primitives", "train")
+    with trial_engine(p.engine):
+        data = simulate_samples(objects, generator, cfg, p.camera, p.simulation, p.hand)
+    with make_progress() as progress:
+        task = progress.add_task("train_success", total=cfg.ranker.epochs)
+
+        def on_epoch(epoch: int, loss: float) -> None:
+            progress.update(task, completed=epoch, description=f"train_success loss={loss:.3f}")
+
+        net, metrics = fit_success_ranker(data, cfg, on_epoch)
+    trials = data.trials.assign(grasp=data.trials["grasp"].map(lambda g: np.asarray(g).tolist()))
+    write_parquet(trials, "data/evaluation/success_trials.parquet")
+    save_ranker(net, out, {"metrics": metrics})
+    write_json(metrics, metrics_out)
+    lift = 100 * trials["success"].mean()
+    held = metrics.get("held_out", {})
+    summary(f"train_success: {len(trials)} simulated samples ({lift:.1f}% lift); held-out "
+            f"objects: AUC {held.get('auc', float('nan')):.2f}, its pick lifts "
+            f"{100 * held.get('pick_success', float('nan')):.1f}% against "
+            f"{100 * held.get('base_rate', float('nan')):.1f}% for a random sample → {out}")
+
+
+if __name__ == "__main__":
+    run_app(app)

@@ -1,0 +1,86 @@
+"""The success ranker of the GAN's samples: its training data are the generator's samples,
+simulated; it learns what lifts and ranks held-out objects' samples by it."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pandas as pd
+import pytest
+import torch
+from test_wgan import DEPTH, MODEL
+
+from graspwgan.core.config import load_section
+from graspwgan.core.grasp import make_grasp
+from graspwgan.core.params import HandConfig, Params, SimulationConfig
+from graspwgan.gan.networks import Generator
+from graspwgan.gan.success import (
+    SampleTrials,
+    fit_success_ranker,
+    held_out_objects,
+    rank_samples,
+    simulate_samples,
+)
+from graspwgan.scene.spec import PrimitiveObject
+from tests.conftest import PARAMS
+
+
+@pytest.fixture(scope="module")
+def cfg():
+    p = Params.load(PARAMS)
+    ranker = dataclasses.replace(p.train_success.ranker, near=p.camera.near, far=p.camera.far,
+                                 epochs=40)
+    return dataclasses.replace(p.train_success, yaws_per_object=2, samples_per_image=3,
+                               ranker=ranker)
+
+
+def test_samples_of_every_object_and_yaw_are_simulated_and_repeat_with_the_seed(cfg, camera):
+    torch.manual_seed(0)
+    generator = Generator(MODEL, DEPTH).eval()
+    objects = [PrimitiveObject("b", "box", (0.05, 0.06, 0.07), 0.08, 1.0),
+               PrimitiveObject("s", "sphere", (0.06, 0.06, 0.06), 0.05, 1.0)]
+    sim = dataclasses.replace(load_section(PARAMS, "simulation", SimulationConfig), workers=1)
+    hand = load_section(PARAMS, "hand", HandConfig)
+    first = simulate_samples(objects, generator, cfg, camera, sim, hand, progress=False)
+    again = simulate_samples(objects, generator, cfg, camera, sim, hand, progress=False)
+    trials = first.trials
+    assert len(trials) == 2 * 2 * 3 and first.images.shape == (4, 32, 32)
+    assert trials.groupby("object_id")["scene"].nunique().to_dict() == {"b": 2, "s": 2}
+    assert (trials.groupby("scene")["sample"].apply(list) == pd.Series([[0, 1, 2]] * 4)).all()
+    assert trials["yaw"].nunique() == 4
+    pd.testing.assert_frame_equal(trials.drop(columns=["grasp", "sim_time"]),
+                                  again.trials.drop(columns=["grasp", "sim_time"]))
+
+
+def _synthetic(n_objects: int, per_image: int, rng: np.random.Generator) -> SampleTrials:
+    """Grasps that lift when they are low (z < 6 cm): a rule the ranker can learn."""
+    rows, images = [], rng.uniform(0.3, 0.6, (n_objects, 32, 32)).astype(np.float32)
+    for scene in range(n_objects):
+        for sample in range(per_image):
+            z = rng.uniform(0.02, 0.12)
+            g = make_grasp(np.array([0.0, 0.0, z]), np.array([1.0, 0, 0, 0]), sample % 4)
+            rows.append({"object_id": f"o{scene}", "scene": scene, "sample": sample, "grasp": g,
+                         "success": z < 0.06})
+    return SampleTrials(pd.DataFrame(rows), images)
+
+
+def test_the_ranker_learns_what_lifts_and_its_pick_beats_a_random_sample(cfg):
+    data = _synthetic(60, 8, np.random.default_rng(1))
+    net, metrics = fit_success_ranker(data, cfg)
+    held = metrics["held_out"]
+    assert metrics["held_out_objects"] == 12 and held["images"] == 12
+    assert held["auc"] > 0.9
+    assert held["pick_success"] > held["base_rate"] + 0.3
+    samples = np.stack([np.stack(g) for _, g in data.trials.groupby("scene")["grasp"]])
+    scores = rank_samples(net, data.images, samples)
+    low = samples[..., 2] < 0.06
+    assert scores.shape == (60, 8) and scores[low].mean() > scores[~low].mean() + 0.3
+
+
+def test_held_out_objects_are_a_seeded_share() -> None:
+    ids = [f"o{i}" for i in range(50)]
+    held = held_out_objects(ids * 2, 0.2, seed=3)
+    assert len(held) == 10 and held == held_out_objects(ids, 0.2, seed=3)
+    assert held != held_out_objects(ids, 0.2, seed=4)
+    assert held_out_objects(ids, 0.0, seed=3) == set()
