@@ -68,8 +68,10 @@ def test_best_of_5_and_top1_from_hand_made_records():
         reason=lambda d: np.where(d.success, "", "not_lifted"), lift_height=0.09, slip=0.01,
         hold_slip=0.001, final_speed=0.001, disturb_shift=0.002, disturb_turn=1.0)
     report = ycb_markdown(trials, scenes.reset_index(), timing, CFG)
-    # the paper has no critic-ranked GAN and no fitted planner
-    assert "| Patzelt et al. 2019 | 67.10% | – | 68.75% | – |" in report
+    # the paper has no ranked GAN and no fitted planner
+    assert "| Patzelt et al. 2019 | 67.10% | – | – | 68.75% | – |" in report
+    assert "## Against the discriminative baseline, paired" in report
+    assert "| GAN | +25.0 (" in report  # 2 of 4 scenes against 1 of 4
     assert "Planner with fitting (superquadric)" in report and "4 scenes per method" in report
     assert "best of 5, 6 pushes" in report and "slip in hold (mm)" in report
 

@@ -6,6 +6,8 @@ test objects one yaw per object would give a handful of trials). In every scene:
 - GAN: 5 grasps from z ~ U[-1,1]^n on the scene's depth image (seeded per scene);
 - GAN, critic-ranked: of `critic_pool` such samples (another seed), the 5 its critic scores
   highest, best first: the GAN ranking its own grasps;
+- GAN, ranker-ranked: the same pool, ranked by the discriminative baseline's ranker: the GAN
+  in place of the GPD sampler, everything else equal;
 - discriminative: fresh GPD-style candidates for the turned object (seeded per scene, a
   different stream from sample_ycb's), ranked by the ranker on the same image; its top 5;
 - fitted planner (not in the paper; Table 1's "Baseline with fitting"): the planner's top 5
@@ -59,14 +61,13 @@ from graspwgan.scene.spec import MeshObject
 from graspwgan.sim.engine import simulate_table
 from graspwgan.ycb.candidates import candidates_at_yaw, object_rng
 
-METHODS = ("gan", "gan_critic", "discriminative", "fitted_planner")
+METHODS = ("gan", "gan_critic", "gan_ranker", "discriminative", "fitted_planner")
 METHOD_NAMES = {"gan": "GAN", "gan_critic": "GAN, critic-ranked",
+                "gan_ranker": "GAN, ranker-ranked",
                 "discriminative": "Discriminative (GPD + ranker)",
                 "fitted_planner": "Planner with fitting (superquadric)"}
 PAPER = {"gan": 0.671, "discriminative": 0.6875}  # best of 5, Patzelt et al. 2019
 GPD_STREAM = 1  # object_rng stream of evaluation candidates (sample_ycb uses 0)
-
-
 
 
 @dataclass(frozen=True)
@@ -128,12 +129,15 @@ def scene_grasps(objects: list[MeshObject], gan: YcbGan, ranker: RankerNet,
         with torch_threads(1):
             ranked = critic_ranked(gan.generator, gan.critic, image, cfg.grasps,
                                    cfg.critic_pool, seed + 1, gan.half_turn)
+        pool = gan_top(gan.generator, image, cfg.critic_pool, seed + 1)  # the critic's pool
+        by_ranker = pool[np.argsort(-predict(ranker, image, pool), kind="stable")[:cfg.grasps]]
         disc, _ = ranked_top(ranker, by_id[oid], yaw, image, cfg.grasps, cam, gpd_cfg,
                              object_rng(cfg.seed, oid, GPD_STREAM + 100 * k))
         obj = by_id[oid]
         fitted, _ = fitted_plans(image, oid, obj.mass, obj.friction, cam, fit_cfg, planner_cfg,
                                  cfg.grasps)
-        for method, grasps in (("gan", sampled), ("gan_critic", ranked), ("discriminative", disc),
+        for method, grasps in (("gan", sampled), ("gan_critic", ranked),
+                               ("gan_ranker", by_ranker), ("discriminative", disc),
                                ("fitted_planner", fitted)):
             rows += [{"method": method, "object_id": oid, "scene": k, "yaw": yaw, "rank": r,
                       "grasp": g} for r, g in enumerate(grasps)]
