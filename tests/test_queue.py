@@ -34,8 +34,9 @@ def test_queued_sweep_runs_and_compares(repo):  # noqa: F811
     status = _dvc(repo, "queue", "status")
     assert status.count("Success") == 2, status
     table = _dvc(repo, "exp", "show", "--md", "--drop", ".*", "--keep",
-                 r"Experiment|^train\.ycb\.lr$|^gan\.best_of_k$")
-    assert "0.001" in table and "0.0005" in table and "gan.best_of_k" in table
+                 r"Experiment|^train\.ycb\.lr$|.*ycb\.json:gan\.best_of_k$")
+    # a metric that two files hold (ycb.json and an own-objects report) is named with its file
+    assert "0.001" in table and "0.0005" in table and "ycb.json:gan.best_of_k" in table
     workers = subprocess.run(["pgrep", "-f", "dvc.*exp queue-worker"], capture_output=True,
                              text=True).stdout.split()
     assert workers == [], "queue workers outlived the sweep"
