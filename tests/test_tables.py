@@ -23,7 +23,7 @@ def test_a_paired_difference_is_narrower_than_two_wilson_intervals_on_shared_obj
     first, second = easy.copy(), easy.copy()
     second[np.flatnonzero(easy)[:10]] = False
     d = paired_difference(_records(first, second), "a", "b")
-    assert d["objects"] == 400 and d["diff"] == pytest.approx(10 / 400)
+    assert d["pairs"] == 400 and d["diff"] == pytest.approx(10 / 400)
     assert 0 < d["low"] < d["diff"] < d["high"]
     lo_a, hi_a = wilson_interval(int(first.sum()), 400)
     lo_b, hi_b = wilson_interval(int(second.sum()), 400)

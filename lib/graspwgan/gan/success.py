@@ -8,7 +8,8 @@ evaluator. This one is the discriminative baseline's network (graspwgan.baseline
 trained on what it will rank: `samples_per_image` samples of each training object at
 `yaws_per_object` seeded yaws, each simulated under the judge's protocol 1. A share of the
 objects is held out to measure it: ROC AUC, and the success of its pick per image against a
-random sample's (the base rate) and the critic's.
+random sample's (the base rate) and the best pick possible (an image with any sample that
+lifts).
 """
 
 from __future__ import annotations
@@ -91,12 +92,14 @@ def fit_success_ranker(data: SampleTrials, cfg: SuccessConfig, on_epoch=None
 def ranker_metrics(net: RankerNet, images: np.ndarray, part: pd.DataFrame, cfg: SuccessConfig
                    ) -> dict:
     """Classification figures of the ranker on `part`, and what ranking does with them: the
-    success of its pick per image against a random sample's (the base rate)."""
+    success of its pick per image against a random sample's (the base rate) and the best
+    possible pick's (`any_success`: the images with a sample that lifts)."""
     scores = score_samples(net, images, part)
     ok = part["success"].to_numpy(bool)
     out = classification_metrics(scores, ok, cfg.ranker.threshold)
     picks = part.assign(_score=scores).sort_values(["scene", "_score"], ascending=[True, False])
     out["pick_success"] = float(picks.groupby("scene").head(1)["success"].mean())
+    out["any_success"] = float(part.groupby("scene")["success"].any().mean())
     out["images"] = int(part["scene"].nunique())
     return out
 

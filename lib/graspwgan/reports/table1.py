@@ -245,7 +245,7 @@ def table1_metrics(records: pd.DataFrame, div: dict) -> dict:
             method["trials"] = int(row.trials)
     out["minus_baseline"] = {
         m: {("lift" if col == "success" else "disturbance"): {
-            k: v if k == "objects" else round(float(v), 4) for k, v in d.items()}
+            k: v if k == "pairs" else round(float(v), 4) for k, v in d.items()}
             for col, d in per.items()}
         for m, per in against_baseline(records).items()}
     out["gan_diversity"] = {k: v for k, v in div.items() if not isinstance(v, dict)}

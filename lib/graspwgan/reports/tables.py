@@ -87,7 +87,7 @@ def paired_difference(records: pd.DataFrame, method: str, reference: str,
     n = len(d)
     if n < 2:
         return {"diff": float(d.mean()) if n else float("nan"), "low": float("nan"),
-                "high": float("nan"), "objects": n}
+                "high": float("nan"), "pairs": n}
     mean = float(d.mean())
     if cluster is None:
         se = float(d.std(ddof=1)) / np.sqrt(n)
@@ -95,7 +95,7 @@ def paired_difference(records: pd.DataFrame, method: str, reference: str,
         sums = (d - mean).groupby(level=cluster).sum()
         g = len(sums)
         se = float(np.sqrt(g / max(g - 1, 1) * (sums**2).sum())) / n
-    return {"diff": mean, "low": mean - Z95 * se, "high": mean + Z95 * se, "objects": n}
+    return {"diff": mean, "low": mean - Z95 * se, "high": mean + Z95 * se, "pairs": n}
 
 
 def firmness(records: pd.DataFrame, column: str) -> pd.DataFrame:

@@ -43,7 +43,7 @@ from graspwgan.core.progress import track
 from graspwgan.core.threads import torch_threads
 from graspwgan.gan.networks import Critic, Generator
 from graspwgan.gan.sampling import (
-    critic_ranked,
+    critic_scores,
     load_critic,
     load_generator,
     sample_grasps,
@@ -126,10 +126,10 @@ def scene_grasps(objects: list[MeshObject], gan: YcbGan, ranker: RankerNet,
         image = renderer.render_rotations(by_id[oid], np.array([yaw]))[0]
         seed = int(object_rng(cfg.seed, oid, k + 2).integers(2**31))
         sampled = gan_top(gan.generator, image, cfg.grasps, seed)
+        pool = gan_top(gan.generator, image, cfg.critic_pool, seed + 1)
         with torch_threads(1):
-            ranked = critic_ranked(gan.generator, gan.critic, image, cfg.grasps,
-                                   cfg.critic_pool, seed + 1, gan.half_turn)
-        pool = gan_top(gan.generator, image, cfg.critic_pool, seed + 1)  # the critic's pool
+            critic = critic_scores(gan.critic, gan.generator, image, pool, gan.half_turn)
+        ranked = pool[np.argsort(-critic, kind="stable")[:cfg.grasps]]  # as critic_ranked
         by_ranker = pool[np.argsort(-predict(ranker, image, pool), kind="stable")[:cfg.grasps]]
         disc, _ = ranked_top(ranker, by_id[oid], yaw, image, cfg.grasps, cam, gpd_cfg,
                              object_rng(cfg.seed, oid, GPD_STREAM + 100 * k))
@@ -262,7 +262,7 @@ def ycb_metrics(scenes: pd.DataFrame, timing: dict[str, float]) -> dict:
     for row in ycb_cells(scenes).itertuples(index=False):
         out.setdefault(row.method, {"scenes": int(row.trials)})[row.metric] = round(row.rate, 4)
     out["minus_discriminative"] = {
-        m: {k: {key: v if key == "objects" else round(float(v), 4) for key, v in d.items()}
+        m: {k: {key: v if key == "pairs" else round(float(v), 4) for key, v in d.items()}
             for k, d in per.items()}
         for m, per in against_discriminative(scenes).items()}
     return out
