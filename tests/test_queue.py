@@ -2,8 +2,9 @@
 learning rates on the tiny profile, run by two queue workers, compared with one readable
 `dvc exp show`, and no worker left behind.
 
-The sweep is of the YCB training's rate: only it and the stages after it rerun (the rest comes
-from the run-cache the session's copies share), so the test costs a third of a full sweep."""
+The sweep is of the YCB training's rate. The stages before the trainings come from the
+run-cache that the session's pipeline copies share (tests/test_pipeline_e2e.py); the
+trainings, whose checkpoints are not cached, and what follows them run in each experiment."""
 
 from __future__ import annotations
 
