@@ -1,6 +1,12 @@
-"""Simulation figures: bare mj_step rate and the trial-rate bound it gives (bare steps/s/core x
-cores / mean steps a trial, in the same run), trials/s on 1 and 2 workers, 3,000-trial wall time,
-and planner success in simulation on the default profile's objects by shape and grasp type.
+"""Simulation figures: the trial-rate bounds, trials/s on 1 and 2 workers, 3,000-trial wall
+time, and planner success in simulation on the default profile's objects by shape and grasp type.
+
+Two bounds, in the same run as the engine:
+- held: bare mj_step/s/core of the hand holding an object x cores / mean steps a trial. The
+  steps of a trial are dearer than those of a still grasp (contacts come and go, the solver's
+  warm start helps less), so no engine can reach it.
+- replay: the very steps of the measured trials, their recorded inputs replayed in one C call
+  per trial (`mujoco.rollout`), no Python between them: what the physics alone costs.
 
     python benchmarks/bench_simulation.py [--params params.yaml] [--speed-trials 160]
 """
@@ -12,6 +18,7 @@ import time
 
 import mujoco
 import numpy as np
+from mujoco import rollout
 import pandas as pd
 
 from graspwgan.baselines.planner import plan_grasps
@@ -26,6 +33,7 @@ from graspwgan.core.params import (
 from graspwgan.core.pool import map_in_processes
 from graspwgan.core.rotations import quat_canonical
 from graspwgan.objects.primitives import objects_from_table, sample_primitives
+from graspwgan.sim.blocks import CONTROL, EVERYTHING, PHYSICS
 from graspwgan.sim.engine import evaluate_trials
 from graspwgan.sim.trial import Trial, compiled_model
 
@@ -45,6 +53,48 @@ def step_rate(obj, grasp, hand: HandConfig, sim: SimulationConfig, steps: int = 
 
 def _step_rate_job(job) -> float:
     return step_rate(*job)
+
+
+def recorded_inputs(obj, grasp, hand: HandConfig, sim: SimulationConfig
+                    ) -> tuple[np.ndarray, np.ndarray] | None:
+    """A trial's state before its first step and the inputs of every step it took (stepped
+    chunk by chunk, recording what each chunk was given); None if it never stepped."""
+    trial = Trial(compiled_model(obj, 0.0, hand), grasp, sim)
+    trial.batched = False
+    m, d, real = trial.m, trial.d, trial._advance
+    start, inputs = [], []
+
+    def advance(nstep: int):
+        if not start:
+            start.append(np.empty(mujoco.mj_stateSize(m, EVERYTHING)))
+            mujoco.mj_getState(m, d, start[0], EVERYTHING)
+        control = np.empty(mujoco.mj_stateSize(m, CONTROL))
+        mujoco.mj_getState(m, d, control, CONTROL)
+        inputs.append(np.repeat(control[None], nstep, axis=0))
+        return real(nstep)
+
+    trial._advance = advance
+    trial.run()
+    return (start[0], np.concatenate(inputs)) if start else None
+
+
+def replay_seconds(job) -> tuple[float, int]:
+    """Wall time of replaying recorded trials, one rollout call each, and their steps."""
+    pairs, hand, sim = job
+    recorded = [(o, r) for o, g in pairs if (r := recorded_inputs(o, g, hand, sim))]
+    seconds = steps = 0
+    for obj, (start, inputs) in recorded:
+        m = compiled_model(obj, 0.0, hand)
+        d = mujoco.MjData(m)
+        mujoco.mj_setState(m, d, start, EVERYTHING)
+        state0 = np.empty((1, mujoco.mj_stateSize(m, PHYSICS)))
+        mujoco.mj_getState(m, d, state0[0], PHYSICS)
+        t0 = time.perf_counter()
+        rollout.rollout([m], [d], state0, inputs[None], control_spec=CONTROL, skip_checks=True,
+                        nstep=len(inputs), initial_warmstart=d.qacc_warmstart[None].copy())
+        seconds += time.perf_counter() - t0
+        steps += len(inputs)
+    return seconds, steps
 
 
 def trial_timestep(obj, hand: HandConfig) -> float:
@@ -84,13 +134,23 @@ def main() -> None:
     steps = float(one.sim_time.mean()) / trial_timestep(objs[0], hand)
     bound = rate / steps  # trials/s one core could reach if it only stepped the physics
     shared = sum(both) / steps  # what two cores stepping at once could reach
-    print(f"{n} trials, mean {steps:.0f} physics steps a trial: bound {bound:.1f} trials/s on "
-          f"1 core, {2 * bound:.1f} on 2 (2 x the lone rate), {shared:.1f} on 2 (both cores "
+    print(f"{n} trials, mean {steps:.0f} physics steps a trial: held bound {bound:.1f} trials/s "
+          f"on 1 core, {2 * bound:.1f} on 2 (2 x the lone rate), {shared:.1f} on 2 (both cores "
           "stepping at once)")
-    print(f"1 worker {n / t1:.1f} trials/s ({n / t1 / bound:.0%} of its bound), 2 workers "
-          f"{n / t2:.1f} trials/s ({n / t2 / (2 * bound):.0%} of 2 x the lone bound, "
-          f"{n / t2 / shared:.0%} of the shared one; process start included), speed-up "
-          f"{t1 / t2:.2f}x; records identical")
+    pairs = list(zip(objs[:n], grasps[:n], strict=True))
+    lone_s, replayed = replay_seconds((pairs, hand, sim))
+    halves = [(pairs[k::2], hand, sim) for k in range(2)]
+    both_s = list(map_in_processes(replay_seconds, halves, 2))
+    replay = n / lone_s
+    replay2 = n / max(s for s, _ in both_s)
+    print(f"replay bound: the same {n} trials' {replayed:,} steps ({replayed / lone_s:,.0f} "
+          f"steps/s) replayed in C: {replay:.1f} trials/s on 1 core, {replay2:.1f} on 2 (half "
+          "each, both cores at once)")
+    print(f"1 worker {n / t1:.1f} trials/s ({n / t1 / bound:.0%} of the held bound, "
+          f"{n / t1 / replay:.0%} of the replay bound); 2 workers {n / t2:.1f} trials/s "
+          f"({n / t2 / shared:.0%} of the held bound, {n / t2 / replay2:.0%} of the replay "
+          f"bound on 2 cores; process start included); speed-up {t1 / t2:.2f}x; records "
+          "identical")
     full, tf = timed(objs, grasps, sim, hand, 2)
     print(f"all {len(objs)} planner trials on 2 workers: {tf:.1f} s ({len(objs) / tf:.1f}/s); "
           f"3,000 trials extrapolated: {3000 / (len(objs) / tf):.0f} s")

@@ -258,16 +258,26 @@ def test_cli_simulate_prints_outcome():
 
 
 def test_diverging_simulation_is_unstable_not_a_crash(cfgs, box_grasp, monkeypatch):
+    """Non-finite after a block of chunks stepped in C: the block is undone and stepped chunk
+    by chunk, which finds the chunk that diverged."""
+    import graspwgan.sim.blocks as blocks
     import graspwgan.sim.trial as trial
 
-    real_step = trial.mujoco.mj_step
+    real_step, real_rollout = trial.mujoco.mj_step, blocks.rollout.rollout
 
     def diverge(m, d, nstep=1):
         real_step(m, d, nstep=nstep)
         if d.time > 0.3:
             d.qvel[0] = np.nan
 
+    def diverge_block(model, data, *args, **kwargs):
+        out = real_rollout(model, data, *args, **kwargs)
+        if data[0].time > 0.3:
+            data[0].qvel[0] = np.nan
+        return out
+
     monkeypatch.setattr(trial.mujoco, "mj_step", diverge)
+    monkeypatch.setattr(blocks.rollout, "rollout", diverge_block)
     out = run_trial(BOX, box_grasp, cfgs[0], cfgs[1])
     assert (out.success, out.reason) == (False, "unstable")
     assert "non-finite" in out.detail

@@ -92,6 +92,17 @@ def _chunks(tasks: list[Task], size: int) -> list[list[Task]]:
     return [tasks[i:i + size] for i in range(0, len(tasks), size)]
 
 
+def by_scene(tasks: list[Task]) -> list[Task]:
+    """The tasks with those of one scene (object and yaw) next to each other, scenes in the
+    order first seen: a worker then compiles a scene once for its trials there
+    (`compiled_model` caches it) instead of once per trial, as when the methods of a table
+    take turns. The records are keyed by trial index, so the order changes none of them."""
+    scenes: dict[tuple[SceneObject, float], list[Task]] = {}
+    for task in tasks:
+        scenes.setdefault((task[1], task[3]), []).append(task)
+    return [task for scene in scenes.values() for task in scene]
+
+
 def _died(chunk: list[Task], why: str) -> list[dict]:
     return [_record(i, obj, g, failed("worker_died", why))
             for i, obj, g, _ in chunk]
@@ -157,7 +168,7 @@ def evaluate_trials(objects: Sequence[SceneObject], grasps: np.ndarray,
         raise ValueError(f"{len(objects)} objects but {len(yaws)} yaws")
     tasks: list[Task] = [(i, o, grasps[i], float(yaws[i])) for i, o in enumerate(objects)]
     workers = cfg.workers if workers is None else workers
-    chunks = _chunks(tasks, cfg.chunk_size)
+    chunks = _chunks(by_scene(tasks), cfg.chunk_size)
     engine = _ENGINE[-1]
     with _progress(progress, len(tasks)) as advance:
         if engine.backend == "ray":

@@ -25,7 +25,7 @@ import numpy as np
 
 from graspwgan.core.params import HandConfig
 from graspwgan.core.rotations import quat_conj, quat_mul, rotate_vec
-from graspwgan.scene.spec import PrimitiveObject, SceneObject, build_scene_spec
+from graspwgan.scene.spec import OBJECT_BODY, PrimitiveObject, SceneObject, build_scene_spec
 from graspwgan.sim.postures import postures
 
 PREFIX = "robot0:"
@@ -34,6 +34,20 @@ PALM_BODY = "robot0:palm"
 MOCAP_BODY = "hand_target"
 HAND_FREE_JOINT = "hand_free"
 WRIST_ACTUATORS = ("robot0:A_WRJ1", "robot0:A_WRJ0")
+_S, _XBODY = mujoco.mjtSensor, mujoco.mjtObj.mjOBJ_XBODY
+# What a trial reads after each chunk, as sensors, so that `graspwgan.sim.blocks` can read it
+# after every chunk of a block stepped in C: (name, type, body, reference body). They only
+# read the state; the physics is the same with or without them.
+TRIAL_SENSORS = (
+    ("trial_palm_pos", _S.mjSENS_FRAMEPOS, PALM_BODY, ""),
+    ("trial_palm_quat", _S.mjSENS_FRAMEQUAT, PALM_BODY, ""),
+    ("trial_palm_x", _S.mjSENS_FRAMEXAXIS, PALM_BODY, ""),
+    ("trial_palm_y", _S.mjSENS_FRAMEYAXIS, PALM_BODY, ""),
+    ("trial_palm_z", _S.mjSENS_FRAMEZAXIS, PALM_BODY, ""),
+    ("trial_object_pos", _S.mjSENS_FRAMEPOS, OBJECT_BODY, ""),
+    ("trial_object_quat", _S.mjSENS_FRAMEQUAT, OBJECT_BODY, ""),
+    ("trial_hand_contact", _S.mjSENS_CONTACT, OBJECT_BODY, MOUNT_BODY),  # contacts found
+)
 
 
 
@@ -141,7 +155,16 @@ def attach_hand(scene: mujoco.MjSpec, cfg: HandConfig) -> mujoco.MjSpec:
                 else mujoco.mjtCone.mjCONE_PYRAMIDAL)
     opt.impratio = cfg.impratio
     opt.timestep = cfg.timestep
+    _add_trial_sensors(scene)
     return scene
+
+
+def _add_trial_sensors(scene: mujoco.MjSpec) -> None:
+    for name, kind, body, ref in TRIAL_SENSORS:
+        sensor = scene.add_sensor(name=name, type=kind, objtype=_XBODY, objname=body)
+        if ref:  # a contact sensor: the object's subtree against the hand's, count them
+            sensor.reftype, sensor.refname = _XBODY, ref
+            sensor.intprm[:3] = [1, 0, 1]  # data "found", no reduction, one slot
 
 
 def build_hand_scene(obj: SceneObject, cfg: HandConfig, yaw: float = 0.0) -> mujoco.MjSpec:

@@ -29,8 +29,11 @@ to the palm, and touches the hand on opposing sides (`graspwgan.sim.hand.opposed
 only). Judge `lift` is the earlier, lenient judge: rose `success_lift` and touches any hand
 geom. Non-finite state or MuJoCo warnings give `unstable`.
 
-Stepping is in chunks of `chunk_steps` (`mj_step` with nstep), Python only between chunks. A
-failing trial ends early once its outcome is fixed: the object is out of the hand (no hand
+Stepping is in chunks of `chunk_steps`: the inputs (finger targets, mocap pose, push) change
+and the checks run only between chunks. Closing, lifting, holding and each push step whole
+blocks of chunks in one C call and read every chunk end off sensors (`graspwgan.sim.blocks`),
+which is the same trial bit for bit; where a block cannot stand in (a warning, a chunk where
+the early stop below must look), it is undone and stepped chunk by chunk. A failing trial ends early once its outcome is fixed: the object is out of the hand (no hand
 contact), at rest on the table, the fingers have finished closing, and the whole hand is above
 the object's top. From then on the hand only rises, so nothing can change the verdict; success
 and reason equal those of the full-length trial (checked by tests), while lift height, slip and
@@ -50,6 +53,7 @@ from graspwgan.core.grasp import GRASP_TYPES, POS, QUAT, grasp_type_index, valid
 from graspwgan.core.params import HandConfig, SimulationConfig
 from graspwgan.core.rotations import quat_conj, quat_mul, quat_to_mat
 from graspwgan.scene.spec import SceneObject
+from graspwgan.sim.blocks import ChunkEnds, Roller
 from graspwgan.sim.hand import (
     HAND_PARTS,
     HandIndex,
@@ -62,6 +66,8 @@ from graspwgan.sim.postures import postures
 
 REASONS = ("start_collision", "approach_collision", "not_lifted", "dropped", "slipped",
            "not_opposed", "unstable", "invalid_grasp", "worker_died")
+BLOCK_CHUNKS = 10  # chunks a lift-and-hold block steps at once: all the steps it wastes when the
+                   # object leaves the hand in it and the block is replayed chunk by chunk
 PUSH_DIRECTIONS = (("+x", (1, 0, 0)), ("-x", (-1, 0, 0)), ("+y", (0, 1, 0)),
                    ("-y", (0, -1, 0)), ("+z", (0, 0, 1)), ("-z", (0, 0, -1)))
 
@@ -181,6 +187,20 @@ class Trial:
         self.hold_track: list[np.ndarray] = []  # object in palm after each hold chunk
         self.stopped_early = False
         self.on_moment: Callable[[str, mujoco.MjData], None] | None = None  # render hook
+        self.batched = True  # step blocks of chunks in C where the readings allow it
+        self._roller: Roller | None = None
+
+    @property
+    def fast(self) -> bool:
+        """Blocks of chunks in one C call (`graspwgan.sim.blocks`): the same trial, bit for
+        bit; a render hook needs the MjData after every moment, so it steps chunk by chunk."""
+        return self.batched and self.on_moment is None
+
+    @property
+    def roller(self) -> Roller:
+        if self._roller is None:
+            self._roller = Roller(self.m, self.d, self.cfg.chunk_steps)
+        return self._roller
 
     def _profile(self, s: float) -> float:
         return minimum_jerk(s) if self.cfg.motion == "minimum_jerk" else s
@@ -249,15 +269,12 @@ class Trial:
                     or (self.is_object[g2] & self.is_hand[g1]).any())
 
     def _object_in_palm(self) -> np.ndarray:
-        """Object position in the palm frame (the palm's rotation matrix transposed)."""
         d, ix = self.d, self.ix
-        return d.xmat[ix.palm_body].reshape(3, 3).T @ (d.xpos[ix.object_body]
-                                                        - d.xpos[ix.palm_body])
+        return in_palm(d.xmat[ix.palm_body], d.xpos[ix.palm_body], d.xpos[ix.object_body])
 
     def _object_turn_in_palm(self) -> np.ndarray:
-        """Object orientation in the palm frame, as a unit quaternion."""
         d, ix = self.d, self.ix
-        return quat_mul(quat_conj(d.xquat[ix.palm_body]), d.xquat[ix.object_body])
+        return turn_in_palm(d.xquat[ix.palm_body], d.xquat[ix.object_body])
 
     def _decided_failure(self) -> bool:
         """The object is out of the hand for good (see the module docstring)."""
@@ -327,32 +344,77 @@ class Trial:
     def _close_lift_hold(self) -> str | None:
         cfg, chunk = self.cfg, self.cfg.chunk_steps
         self.d.ctrl[:] = self.closed
-        for _ in range(max(1, self._steps(cfg.close_time) // chunk)):
-            if error := self._advance(chunk):
-                return error
+        if error := self._close(max(1, self._steps(cfg.close_time) // chunk)):
+            return error
         self._moment("closed")
         self.grip = self._object_in_palm()
         self.palm_z0 = float(self.d.xpos[self.ix.palm_body, 2])
         lift_chunks = max(1, self._steps(cfg.lift_time) // chunk)
-        hold_chunks = self._steps(cfg.hold_time) // chunk
-        for i in range(lift_chunks + hold_chunks):
-            frac = self._profile(min(1.0, (i + 1) / lift_chunks))
-            self.d.mocap_pos[self.ix.mocap_id] = self.mount_pos + [0, 0, cfg.lift_height * frac]
+        total = lift_chunks + self._steps(cfg.hold_time) // chunk
+        i = self._lift_hold_blocks(lift_chunks, total) if self.fast else 0
+        for i in range(i, total):
+            self._lift_target(i, lift_chunks)
             if error := self._advance(chunk):
                 return error
             if i + 1 == lift_chunks:
                 self._moment("lifted")
                 self.held = self._object_in_palm()
             elif i + 1 > lift_chunks:
-                self._track_hold()
+                self._track_hold(self._object_in_palm())
             if cfg.early_stop and self._decided_failure():
                 self.stopped_early = True
                 break
         self._moment("held")
         return None
 
-    def _track_hold(self) -> None:
-        pos = self._object_in_palm()
+    def _close(self, chunks: int) -> str | None:
+        """The fingers close with the hand still: one block, or chunk by chunk."""
+        if self.fast:
+            ends = self.roller.roll(np.tile(self.roller.control(), (chunks, 1)))
+            if ends is not None:
+                self._passed(ends)
+                return None
+        for _ in range(chunks):
+            if error := self._advance(self.cfg.chunk_steps):
+                return error
+        return None
+
+    def _lift_target(self, i: int, lift_chunks: int) -> None:
+        frac = self._profile(min(1.0, (i + 1) / lift_chunks))
+        self.d.mocap_pos[self.ix.mocap_id] = self.mount_pos + [0, 0, self.cfg.lift_height * frac]
+
+    def _lift_hold_blocks(self, lift_chunks: int, total: int) -> int:
+        """Lift and hold in blocks while the hand touches the object at every chunk end (no
+        early stop can fire there); the chunk to go on from one by one (`total`: done)."""
+        i = 0
+        while i < total:
+            j = min(total, i + BLOCK_CHUNKS)
+            controls = []
+            for k in range(i, j):
+                self._lift_target(k, lift_chunks)
+                controls.append(self.roller.control())
+            ends = self.roller.roll(np.array(controls))
+            if ends is None or (self.cfg.early_stop and not ends.hand_contact.all()):
+                if ends is not None:
+                    self.roller.undo()
+                return i
+            self._passed(ends)
+            for k in range(i, j):
+                pos = in_palm(ends.palm_mat[k - i], ends.palm_pos[k - i], ends.object_pos[k - i])
+                if k + 1 == lift_chunks:
+                    self.held = pos
+                elif k + 1 > lift_chunks:
+                    self._track_hold(pos)
+            i = j
+        return total
+
+    def _passed(self, ends: ChunkEnds) -> None:
+        """What `_advance` keeps after each chunk, for a block of them."""
+        self.step_time = float(ends.time[-1])
+        rises = ends.object_pos[:, 2] - self.obj0[2]
+        self.max_rise = max(self.max_rise, *(float(r) for r in rises))
+
+    def _track_hold(self, pos: np.ndarray) -> None:
         self.hold_track.append(pos)
         self.hold_slip = max(self.hold_slip, float(np.linalg.norm(pos - self.held)))
 
@@ -408,12 +470,20 @@ class Trial:
         for name, direction in PUSH_DIRECTIONS:
             self.d.xfrc_applied[ix.object_body, :3] = cfg.disturb_force * weight * np.array(
                 direction, dtype=float)
-            for _ in range(max(1, self._steps(cfg.disturb_time) // chunk)):
-                if error := self._advance(chunk):
-                    self.d.xfrc_applied[ix.object_body] = 0.0
-                    return _with_disturbance(outcome, False, shift, turn, f"{name}: {error}",
-                                             self.step_time)
-                pos, quat = self._object_in_palm(), self._object_turn_in_palm()
+            chunks = max(1, self._steps(cfg.disturb_time) // chunk)
+            ends = (self.roller.roll(np.tile(self.roller.control(), (chunks, 1)))
+                    if self.fast else None)
+            for k in range(chunks):
+                if ends is None:
+                    if error := self._advance(chunk):
+                        self.d.xfrc_applied[ix.object_body] = 0.0
+                        return _with_disturbance(outcome, False, shift, turn,
+                                                 f"{name}: {error}", self.step_time)
+                    pos, quat = self._object_in_palm(), self._object_turn_in_palm()
+                else:
+                    self.step_time = float(ends.time[k])
+                    pos = in_palm(ends.palm_mat[k], ends.palm_pos[k], ends.object_pos[k])
+                    quat = turn_in_palm(ends.palm_quat[k], ends.object_quat[k])
                 shift = max(shift, float(np.linalg.norm(pos - ref_pos)))
                 turn = max(turn, turn_degrees(ref_quat, quat))
                 if shift > cfg.disturb_max_shift or turn > cfg.disturb_max_turn:
@@ -425,6 +495,16 @@ class Trial:
         self._moment("pushed")
         return _with_disturbance(outcome, not failed_dir, shift, turn, failed_dir,
                                  self.step_time)
+
+
+def in_palm(palm_mat: np.ndarray, palm_pos: np.ndarray, object_pos: np.ndarray) -> np.ndarray:
+    """Object position in the palm frame (the palm's rotation matrix, 9 values, transposed)."""
+    return palm_mat.reshape(3, 3).T @ (object_pos - palm_pos)
+
+
+def turn_in_palm(palm_quat: np.ndarray, object_quat: np.ndarray) -> np.ndarray:
+    """Object orientation in the palm frame, as a unit quaternion."""
+    return quat_mul(quat_conj(palm_quat), object_quat)
 
 
 def _with_disturbance(outcome: TrialOutcome, ok: bool, shift: float, turn: float,
