@@ -7,7 +7,10 @@ sensitivity figure, not a setting: for each (kp, torque limit) the planner's bes
 grasp type on `--objects` seeded test primitives is simulated under both protocols. The gains
 are changed in this process only (one worker), on every finger and thumb actuator.
 
-    python benchmarks/bench_gains.py [--objects 60]
+`--ramp S` also runs each variant with the finger targets moved from the pre-grasp to the grasp
+posture over S seconds of the close, as a trajectory controller would, instead of at once.
+
+    python benchmarks/bench_gains.py [--objects 60] [--ramp 0.3]
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ from graspwgan.core.grasp import rotate_grasps_about_z
 from graspwgan.core.params import Params
 from graspwgan.scene.depth import object_yaws
 from graspwgan.sim.engine import simulate_table
-from graspwgan.sim.trial import compiled_model
+from graspwgan.sim.trial import Trial, compiled_model
 
 REPO = Path(__file__).resolve().parents[1]
 VARIANTS = [(1.0, None), (3.0, 2.0), (10.0, 2.0)]  # (kp, ±limit N·m; None: the model's)
@@ -45,6 +48,24 @@ def use_gains(kp: float, limit: float | None) -> None:
     compiled_model.cache_clear()
 
 
+def use_ramp(seconds: float) -> None:
+    """Later trials close with targets moved linearly over `seconds` (0: at once, the
+    protocol), then held at the grasp posture for the rest of the close."""
+    def close(self: Trial, chunks: int) -> str | None:
+        ramp = min(chunks, max(1, int(round(seconds / self.m.opt.timestep))
+                               // self.cfg.chunk_steps))
+        for i in range(chunks):
+            self.d.ctrl[:] = self.pre + (self.closed - self.pre) * min(1.0, (i + 1) / ramp)
+            if error := self._advance(self.cfg.chunk_steps):
+                return error
+        return None
+
+    Trial._close = _close if seconds == 0 else close
+
+
+_close = Trial._close
+
+
 def best_of_each_type(params: Params, objects: list) -> pd.DataFrame:
     yaws = object_yaws(len(objects), params.evaluate_primitives.seed)
     rows = []
@@ -59,16 +80,18 @@ def best_of_each_type(params: Params, objects: list) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def main(objects: int = 60) -> None:
+def main(objects: int = 60, ramp: float = 0.0) -> None:
     params = Params.load(REPO / "params.yaml")
     sim = dataclasses.replace(params.simulation, workers=1)  # the patch lives in this process
     test = seeded_test_primitives(params, objects)
     table = best_of_each_type(params, test)
-    for kp, limit in VARIANTS:
+    for (kp, limit), seconds in [(v, r) for v in VARIANTS for r in sorted({0.0, ramp})]:
         use_gains(kp, limit)
+        use_ramp(seconds)
         rec = simulate_table(table, test, sim, params.hand)
         by_type = rec.groupby("kind")[["success", "disturb_success"]].mean().mul(100).round(1)
-        print(f"== kp {kp} N·m/rad, limit {'model' if limit is None else f'±{limit} N·m'}: "
+        print(f"== kp {kp} N·m/rad, limit {'model' if limit is None else f'±{limit} N·m'}, "
+              f"close {'at once' if seconds == 0 else f'ramped over {seconds} s'}: "
               f"{len(rec)} trials, success {100 * rec.success.mean():.1f}%, with pushes "
               f"{100 * rec.disturb_success.mean():.1f}%")
         print(by_type.to_string())
