@@ -18,8 +18,8 @@ import time
 
 import mujoco
 import numpy as np
-from mujoco import rollout
 import pandas as pd
+from mujoco import rollout
 
 from graspwgan.baselines.planner import plan_grasps
 from graspwgan.core.config import load_section

@@ -33,7 +33,9 @@ Stepping is in chunks of `chunk_steps`: the inputs (finger targets, mocap pose, 
 and the checks run only between chunks. Closing, lifting, holding and each push step whole
 blocks of chunks in one C call and read every chunk end off sensors (`graspwgan.sim.blocks`),
 which is the same trial bit for bit; where a block cannot stand in (a warning, a chunk where
-the early stop below must look), it is undone and stepped chunk by chunk. A failing trial ends early once its outcome is fixed: the object is out of the hand (no hand
+the early stop below must look), it is undone and stepped chunk by chunk.
+
+A failing trial ends early once its outcome is fixed: the object is out of the hand (no hand
 contact), at rest on the table, the fingers have finished closing, and the whole hand is above
 the object's top. From then on the hand only rises, so nothing can change the verdict; success
 and reason equal those of the full-length trial (checked by tests), while lift height, slip and
@@ -351,8 +353,8 @@ class Trial:
         self.palm_z0 = float(self.d.xpos[self.ix.palm_body, 2])
         lift_chunks = max(1, self._steps(cfg.lift_time) // chunk)
         total = lift_chunks + self._steps(cfg.hold_time) // chunk
-        i = self._lift_hold_blocks(lift_chunks, total) if self.fast else 0
-        for i in range(i, total):
+        first = self._lift_hold_blocks(lift_chunks, total) if self.fast else 0
+        for i in range(first, total):
             self._lift_target(i, lift_chunks)
             if error := self._advance(chunk):
                 return error
