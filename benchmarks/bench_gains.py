@@ -7,10 +7,16 @@ sensitivity figure, not a setting: for each (kp, torque limit) the planner's bes
 grasp type on `--objects` seeded test primitives is simulated under both protocols. The gains
 are changed in this process only (one worker), on every finger and thumb actuator.
 
+`--thumb` changes the thumb's servos only (kp 2 and 3 with Shadow's ±3 N·m thumb limit), the
+fingers keep the model's.
+
+`--reference` also judges the reference set of `tests/test_judge_reference.py` (20 good grasps,
+103 must-fail ones) under each variant.
+
 `--ramp S` also runs each variant with the finger targets moved from the pre-grasp to the grasp
 posture over S seconds of the close, as a trajectory controller would, instead of at once.
 
-    python benchmarks/bench_gains.py [--objects 60] [--ramp 0.3]
+    python benchmarks/bench_gains.py [--objects 60] [--ramp 0.3] [--thumb] [--reference]
 """
 
 from __future__ import annotations
@@ -27,20 +33,22 @@ from graspwgan.baselines.planner import candidate_grasps
 from graspwgan.core.grasp import rotate_grasps_about_z
 from graspwgan.core.params import Params
 from graspwgan.scene.depth import object_yaws
-from graspwgan.sim.engine import simulate_table
+from graspwgan.sim.engine import evaluate_trials, simulate_table
 from graspwgan.sim.trial import Trial, compiled_model
 
 REPO = Path(__file__).resolve().parents[1]
 VARIANTS = [(1.0, None), (3.0, 2.0), (10.0, 2.0)]  # (kp, ±limit N·m; None: the model's)
+THUMB_VARIANTS = [(1.0, None), (2.0, 3.0), (3.0, 3.0)]  # sr_description: thumb 3 N·m
 _configure = hand_module._configure_hand
 
 
-def use_gains(kp: float, limit: float | None) -> None:
-    """Every later compiled hand gets finger and thumb servos of gain `kp` (and `limit`)."""
+def use_gains(kp: float, limit: float | None, thumb_only: bool = False) -> None:
+    """Every later compiled hand gets finger and thumb servos (or the thumb's only) of gain
+    `kp` (and `limit`)."""
     def configure(hand, cfg) -> None:
         _configure(hand, cfg)
         for actuator in hand.actuators:
-            if "WRJ" not in actuator.name:
+            if "THJ" in actuator.name or not thumb_only and "WRJ" not in actuator.name:
                 actuator.gainprm[0], actuator.biasprm[1] = kp, -kp
                 if limit is not None:
                     actuator.forcerange = [-limit, limit]
@@ -80,21 +88,43 @@ def best_of_each_type(params: Params, objects: list) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def main(objects: int = 60, ramp: float = 0.0) -> None:
+def reference_set() -> str:
+    """The judge's reference set under the gains in use: good grasps that hold, must-fail
+    grasps that succeed (in this process: the gains are patched here only)."""
+    import sys
+
+    sys.path.insert(0, str(REPO))
+    import tests.test_judge_reference as ref
+
+    ref.evaluate_trials = lambda *a, **k: evaluate_trials(*a, **{**k, "workers": 1})
+    judged = ref.judged.__wrapped__()
+    good = [(o, k, r) for o, k, s, r in judged["good"] if not s]
+    bad = sum(s for *_, s, _ in judged["bad"])
+    return (f"reference set: {len(judged['good']) - len(good)} of {len(judged['good'])} good "
+            f"grasps hold, {bad} of {len(judged['bad'])} must-fail succeed; failing good: {good}")
+
+
+def main(objects: int = 60, ramp: float = 0.0, thumb: bool = False,
+         reference: bool = False) -> None:
     params = Params.load(REPO / "params.yaml")
     sim = dataclasses.replace(params.simulation, workers=1)  # the patch lives in this process
     test = seeded_test_primitives(params, objects)
     table = best_of_each_type(params, test)
-    for (kp, limit), seconds in [(v, r) for v in VARIANTS for r in sorted({0.0, ramp})]:
-        use_gains(kp, limit)
+    variants = THUMB_VARIANTS if thumb else VARIANTS
+    for (kp, limit), seconds in [(v, r) for v in variants for r in sorted({0.0, ramp})]:
+        use_gains(kp, limit, thumb_only=thumb)
         use_ramp(seconds)
         rec = simulate_table(table, test, sim, params.hand)
         by_type = rec.groupby("kind")[["success", "disturb_success"]].mean().mul(100).round(1)
-        print(f"== kp {kp} N·m/rad, limit {'model' if limit is None else f'±{limit} N·m'}, "
+        servos = "thumb" if thumb else "fingers and thumb"
+        bound = "model" if limit is None else f"±{limit} N·m"
+        print(f"== {servos}: kp {kp} N·m/rad, limit {bound}, "
               f"close {'at once' if seconds == 0 else f'ramped over {seconds} s'}: "
               f"{len(rec)} trials, success {100 * rec.success.mean():.1f}%, with pushes "
               f"{100 * rec.disturb_success.mean():.1f}%")
         print(by_type.to_string())
+        if reference:
+            print(reference_set())
 
 
 if __name__ == "__main__":
