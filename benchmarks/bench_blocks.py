@@ -19,12 +19,9 @@ import statistics
 import time
 
 import numpy as np
-from bench_simulation import replay_seconds
+from bench_simulation import planner_trials, replay_seconds
 
-from graspwgan.baselines.planner import plan_grasps
-from graspwgan.core.config import load_section
-from graspwgan.core.params import HandConfig, PlannerConfig, PrimitivesConfig, SimulationConfig
-from graspwgan.objects.primitives import objects_from_table, sample_primitives
+from graspwgan.core.params import HandConfig, SimulationConfig
 from graspwgan.sim.trial import Trial, compiled_model
 
 
@@ -47,12 +44,8 @@ def main() -> None:
     ap.add_argument("--trials", type=int, default=200)
     ap.add_argument("--rounds", type=int, default=3)
     args = ap.parse_args()
-    hand = load_section(args.params, "hand", HandConfig)
-    sim = load_section(args.params, "simulation", SimulationConfig)
-    planner = load_section(args.params, "planner", PlannerConfig)
-    objects = objects_from_table(sample_primitives(
-        load_section(args.params, "prep_primitives", PrimitivesConfig)))
-    pairs = [(o, g) for o in objects for g in plan_grasps(o, planner, 2)][:args.trials]
+    hand, sim, _, pairs = planner_trials(args.params)
+    pairs = pairs[:args.trials]
     times: dict[str, list[float]] = {"chunked": [], "blocks": [], "replay": []}
     for r in range(args.rounds):
         chunked, tc = run_all(pairs, hand, sim, batched=False)

@@ -97,6 +97,18 @@ def replay_seconds(job) -> tuple[float, int]:
     return seconds, steps
 
 
+def planner_trials(params: str) -> tuple[HandConfig, SimulationConfig, list, list]:
+    """The hand and trial settings of `params`, its training primitives, and the planner's
+    top-K grasps of each as (object, grasp) pairs, objects in order."""
+    hand = load_section(params, "hand", HandConfig)
+    sim = load_section(params, "simulation", SimulationConfig)
+    planner = load_section(params, "planner", PlannerConfig)
+    objects = objects_from_table(sample_primitives(
+        load_section(params, "prep_primitives", PrimitivesConfig)))
+    pairs = [(o, g) for o in objects for g in plan_grasps(o, planner, TOP_K)]
+    return hand, sim, objects, pairs
+
+
 def trial_timestep(obj, hand: HandConfig) -> float:
     return float(compiled_model(obj, 0.0, hand).opt.timestep)
 
@@ -113,13 +125,9 @@ def main() -> None:
     ap.add_argument("--speed-trials", type=int, default=160)
     ap.add_argument("--random-trials", type=int, default=100)
     args = ap.parse_args()
-    hand = load_section(args.params, "hand", HandConfig)
-    sim = load_section(args.params, "simulation", SimulationConfig)
-    planner = load_section(args.params, "planner", PlannerConfig)
-    table = sample_primitives(load_section(args.params, "prep_primitives", PrimitivesConfig))
-    objects = objects_from_table(table)
-    pairs = [(o, g) for o in objects for g in plan_grasps(o, planner, TOP_K)]
-    no_grasp = [o for o in objects if len(plan_grasps(o, planner, TOP_K)) == 0]
+    hand, sim, objects, pairs = planner_trials(args.params)
+    planned = {o.object_id for o, _ in pairs}
+    no_grasp = [o for o in objects if o.object_id not in planned]
     objs, grasps = [o for o, _ in pairs], np.array([g for _, g in pairs])
 
     rate = step_rate(objs[0], grasps[0], hand, sim)
