@@ -21,16 +21,16 @@ import typer
 from graspwgan.baselines.planner import plan_grasps
 from graspwgan.core.params import Params
 from graspwgan.scene.spec import PrimitiveObject
-from graspwgan.sim.trial import Trial, compiled_model, grasp_type_name
+from graspwgan.sim.trial import Trial, compiled_model, grasp_type_name, in_palm
 
 REPO = Path(__file__).resolve().parents[1]
 TIPS = ("th", "ff", "mf")
 PRECISION = ("two_finger_precision", "three_finger_precision", "all_finger_precision")
 
 
-def tip_in_palm(trial: Trial, d, finger: str) -> np.ndarray:
+def in_palm_frame(trial: Trial, d, point: np.ndarray) -> np.ndarray:
     palm = trial.ix.palm_body
-    return d.xmat[palm].reshape(3, 3).T @ (d.site(f"robot0:S_{finger}tip").xpos - d.xpos[palm])
+    return in_palm(d.xmat[palm], d.xpos[palm], point)
 
 
 def moves(obj: PrimitiveObject, grasp: np.ndarray, params: Params) -> dict:
@@ -39,8 +39,8 @@ def moves(obj: PrimitiveObject, grasp: np.ndarray, params: Params) -> dict:
     seen: dict[str, np.ndarray] = {}
 
     def grab(name: str, d) -> None:
-        seen[name] = np.stack([trial._object_in_palm()]
-                              + [tip_in_palm(trial, d, f) for f in TIPS])
+        points = [d.xpos[trial.ix.object_body]] + [d.site(f"robot0:S_{f}tip").xpos for f in TIPS]
+        seen[name] = np.stack([in_palm_frame(trial, d, p) for p in points])
 
     trial.on_moment = grab
     out = trial.run()

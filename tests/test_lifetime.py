@@ -115,7 +115,7 @@ def _running_ray_task(pid: int) -> bool:
     """A Ray worker below `pid` is running a chunk of trials (its title names the task)."""
     for child in _descendants(pid):
         try:
-            if Path(f"/proc/{child}/cmdline").read_bytes().startswith(b"ray::_run_chunk"):
+            if Path(f"/proc/{child}/cmdline").read_bytes().startswith(b"ray::run_chunk"):
                 return True
         except OSError:
             pass

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import multiprocessing
 import subprocess
 import sys
 import textwrap
@@ -15,13 +16,15 @@ from typer.testing import CliRunner
 from graspwgan.baselines.planner import plan_grasps
 from graspwgan.cli import app
 from graspwgan.core.config import load_section
+from graspwgan.core.errors import WorkerPoolError
 from graspwgan.core.grasp import make_grasp
-from graspwgan.core.params import HandConfig, PlannerConfig, SimulationConfig
+from graspwgan.core.params import EngineConfig, HandConfig, PlannerConfig, SimulationConfig
 from graspwgan.core.rotations import quat_canonical, quat_to_mat
 from graspwgan.scene.spec import PrimitiveObject
-from graspwgan.sim.engine import CRASH_ONCE_ENV, evaluate_trials
+from graspwgan.sim.engine import evaluate_trials, trial_engine
 from graspwgan.sim.hand import HandIndex, compile_hand_scene
 from graspwgan.sim.trial import grasp_type_name, run_trial
+from graspwgan.sim.worker import CRASH_ENV
 from tests.conftest import PARAMS
 
 TOP_K = 2  # the planner's top 2 per object, as the paper labels (params-paper-recipe.yaml)
@@ -218,35 +221,70 @@ def test_one_and_two_workers_identical_and_crash_retried(cfgs, tmp_path, monkeyp
     objs, grasps = _batch(cfgs)
     yaws = np.linspace(0, 1, len(objs))
     one = evaluate_trials(objs, grasps, yaws, sim, hand, workers=1)
-    monkeypatch.setenv(CRASH_ONCE_ENV, str(tmp_path / "crashed"))
+    monkeypatch.setenv(CRASH_ENV, f"once:{tmp_path / 'crashed'}")
     two = evaluate_trials(objs, grasps, yaws, sim, hand, workers=2)
     assert (tmp_path / "crashed").exists()  # a worker really died and its chunk was rerun
     assert one.equals(two)
     assert list(one["trial"]) == list(range(len(objs)))
 
 
-def test_a_pool_that_cannot_start_is_an_error_not_failed_trials(tmp_path):
-    """A script without a main guard under spawn: every worker dies at start-up. That must
-    stop the run with one line naming the cause, not record every trial as a failure."""
+def test_a_pool_that_cannot_start_is_an_error_not_failed_trials(cfgs, monkeypatch):
+    """Workers that die before any trial ends must stop the run with one line naming the
+    cause, not record every trial as a failure."""
+    hand, sim, _ = cfgs
+    objs, grasps = _batch(cfgs)
+    monkeypatch.setenv(CRASH_ENV, "always")
+    sim = dataclasses.replace(sim, chunk_size=1, max_retries=1)
+    with pytest.raises(WorkerPoolError, match="finished no trial in 2 attempts"):
+        evaluate_trials(objs[:2], grasps[:2], None, sim, hand, workers=2)
+
+
+def test_workers_do_not_rerun_the_main_module(tmp_path):
+    """A spawned worker does not run the starting script again (a stage's imports cost ~5 s
+    and ~380 MB a worker), so a script without a main guard works, and its top level runs
+    once however many pools and workers a `trial_engine` block uses."""
     script = tmp_path / "unguarded.py"
     script.write_text(textwrap.dedent(f"""
         import dataclasses
+        from pathlib import Path
         from graspwgan.core.params import Params
         from graspwgan.scene.spec import PrimitiveObject
-        from graspwgan.sim.engine import evaluate_trials
+        from graspwgan.sim.engine import evaluate_trials, trial_engine
+        with open("ran", "a") as f:
+            f.write("ran\\n")
         p = Params.load({str(PARAMS)!r})
         box = PrimitiveObject("b", "box", (0.05, 0.05, 0.05), 0.1, 1.0)
-        sim = dataclasses.replace(p.simulation, chunk_size=1, max_retries=1)
-        evaluate_trials([box, box], [[0, 0, 0.2, 1, 0, 0, 0, 1, 0, 0, 0]] * 2, None, sim,
-                        p.hand, workers=2)
+        sim = dataclasses.replace(p.simulation, chunk_size=1)
+        grasps = [[0, 0, 0.2, 1, 0, 0, 0, 1, 0, 0, 0]] * 2
+        evaluate_trials([box, box], grasps, None, sim, p.hand, workers=2)
+        with trial_engine(p.engine):
+            for _ in range(2):
+                evaluate_trials([box, box], grasps, None, sim, p.hand, workers=2)
         print("RECORDED")
     """))
     proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
                           timeout=300, cwd=tmp_path)
-    assert proc.returncode != 0 and "RECORDED" not in proc.stdout
-    assert "WorkerPoolError" in proc.stderr
-    assert "finished no trial in 2 attempts" in proc.stderr
-    assert "__main__" in proc.stderr.splitlines()[-1]
+    assert proc.returncode == 0, proc.stderr
+    assert "RECORDED" in proc.stdout
+    assert (tmp_path / "ran").read_text() == "ran\n"
+
+
+def test_a_block_keeps_its_workers_and_stops_them_at_its_end(cfgs):
+    """Inside `trial_engine` the calls share one set of workers (each pays no start), and
+    none is left once the block ends; the records are the same as without a block."""
+    hand, sim, _ = cfgs
+    sim = dataclasses.replace(sim, chunk_size=2)
+    objs, grasps = _batch(cfgs)
+    alone = evaluate_trials(objs, grasps, None, sim, hand, workers=2)
+    assert not multiprocessing.active_children()
+    with trial_engine(EngineConfig()):
+        first = evaluate_trials(objs, grasps, None, sim, hand, workers=2)
+        workers = {p.pid for p in multiprocessing.active_children()}
+        second = evaluate_trials(objs, grasps, None, sim, hand, workers=2)
+        assert {p.pid for p in multiprocessing.active_children()} == workers
+    assert len(workers) == 2
+    assert not multiprocessing.active_children()
+    assert alone.equals(first) and alone.equals(second)
 
 
 def test_cli_simulate_prints_outcome():

@@ -12,8 +12,8 @@ import pandas as pd
 from graspwgan.core.grasp import GRASP_TYPES
 from graspwgan.plots.canvas import pyplot, save_figure
 from graspwgan.reports.tables import PROTOCOLS, wilson_interval
-from graspwgan.sim.engine import NO_GRASP
 from graspwgan.sim.trial import REASONS
+from graspwgan.sim.worker import NO_GRASP
 
 FAILURE_COLOURS = ("tab:orange", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:gray",
                    "tab:olive", "tab:cyan", "tab:blue")

@@ -38,7 +38,8 @@ from graspwgan.reports.tables import (
 )
 from graspwgan.scene.depth import object_yaws, render_at_yaws
 from graspwgan.scene.spec import PrimitiveObject
-from graspwgan.sim.engine import NO_GRASP, evaluate_trials, simulate_table
+from graspwgan.sim.engine import evaluate_trials, simulate_table
+from graspwgan.sim.worker import NO_GRASP
 
 METHODS = ("baseline", "baseline_fitting", "gan", "gan_critic", "gan_ranked")
 METHOD_NAMES = {"baseline": "Baseline", "baseline_fitting": "Baseline with fitting",

@@ -69,6 +69,10 @@ class Roller:
         mujoco.mj_getState(self.m, self.d, out, CONTROL)
         return out
 
+    def roll_still(self, chunks: int) -> ChunkEnds | None:
+        """`roll` for `chunks` chunks with the inputs held as they are now (a hold, a push)."""
+        return self.roll(np.tile(self.control(), (chunks, 1)))
+
     def roll(self, controls: np.ndarray) -> ChunkEnds | None:
         """Step one chunk per row of `controls`; None (and the block undone) if MuJoCo warned
         or the state ended non-finite, so the caller replays it chunk by chunk."""

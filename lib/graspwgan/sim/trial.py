@@ -372,7 +372,7 @@ class Trial:
     def _close(self, chunks: int) -> str | None:
         """The fingers close with the hand still: one block, or chunk by chunk."""
         if self.fast:
-            ends = self.roller.roll(np.tile(self.roller.control(), (chunks, 1)))
+            ends = self.roller.roll_still(chunks)
             if ends is not None:
                 self._passed(ends)
                 return None
@@ -414,7 +414,7 @@ class Trial:
         """What `_advance` keeps after each chunk, for a block of them."""
         self.step_time = float(ends.time[-1])
         rises = ends.object_pos[:, 2] - self.obj0[2]
-        self.max_rise = max(self.max_rise, *(float(r) for r in rises))
+        self.max_rise = max(self.max_rise, float(rises.max()))
 
     def _track_hold(self, pos: np.ndarray) -> None:
         self.hold_track.append(pos)
@@ -473,8 +473,7 @@ class Trial:
             self.d.xfrc_applied[ix.object_body, :3] = cfg.disturb_force * weight * np.array(
                 direction, dtype=float)
             chunks = max(1, self._steps(cfg.disturb_time) // chunk)
-            ends = (self.roller.roll(np.tile(self.roller.control(), (chunks, 1)))
-                    if self.fast else None)
+            ends = self.roller.roll_still(chunks) if self.fast else None
             for k in range(chunks):
                 if ends is None:
                     if error := self._advance(chunk):
