@@ -10,13 +10,22 @@ are changed in this process only (one worker), on every finger and thumb actuato
 `--thumb` changes the thumb's servos only (kp 2 and 3 with Shadow's ±3 N·m thumb limit), the
 fingers keep the model's.
 
+`--dexgraspbench` compares the model's servos with DexGraspBench's (JYChen18/DexGraspBench,
+`assets/hand/shadow/right_hand.xml`: kp 5 and ±3 N·m on every hand actuator; its README: the
+hand's kp raised from 1 to 5), fingers and thumb alike.
+
+`--spec-limits` compares the model's servos with the same gain under the torque limits of Shadow's
+own robot description (shadow-robot/sr_common, `sr_description/hand/xacro`: every finger joint
+2 N·m; thumb base 5, proximal 3, hub 2, middle 2, distal 1 N·m), fingers and thumb alike.
+
 `--reference` also judges the reference set of `tests/test_judge_reference.py` (20 good grasps,
 103 must-fail ones) under each variant.
 
 `--ramp S` also runs each variant with the finger targets moved from the pre-grasp to the grasp
 posture over S seconds of the close, as a trajectory controller would, instead of at once.
 
-    python benchmarks/bench_gains.py [--objects 60] [--ramp 0.3] [--thumb] [--reference]
+    python benchmarks/bench_gains.py [--objects 60] [--ramp 0.3] [--thumb | --dexgraspbench |
+                                     --spec-limits] [--reference]
 """
 
 from __future__ import annotations
@@ -39,19 +48,32 @@ from graspwgan.sim.trial import Trial, compiled_model
 REPO = Path(__file__).resolve().parents[1]
 VARIANTS = [(1.0, None), (3.0, 2.0), (10.0, 2.0)]  # (kp, ±limit N·m; None: the model's)
 THUMB_VARIANTS = [(1.0, None), (2.0, 3.0), (3.0, 3.0)]  # sr_description: thumb 3 N·m
+DEXGRASPBENCH_VARIANTS = [(1.0, None), (5.0, 3.0)]  # its Shadow hand's servos
+# sr_description's effort limits by the model's actuator (its THJ4 is Shadow's THJ5, ...);
+# every other finger actuator 2 N·m.
+SR_DESCRIPTION_LIMITS = {"A_THJ4": 5.0, "A_THJ3": 3.0, "A_THJ2": 2.0, "A_THJ1": 2.0,
+                         "A_THJ0": 1.0}
+SPEC = "sr_description"
+SPEC_VARIANTS = [(1.0, None), (1.0, SPEC)]
 _configure = hand_module._configure_hand
 
 
-def use_gains(kp: float, limit: float | None, thumb_only: bool = False) -> None:
+def spec_limit(actuator_name: str) -> float:
+    """sr_description's torque limit of the joint the model's actuator drives."""
+    return SR_DESCRIPTION_LIMITS.get(actuator_name.split(":")[-1], 2.0)
+
+
+def use_gains(kp: float, limit: float | str | None, thumb_only: bool = False) -> None:
     """Every later compiled hand gets finger and thumb servos (or the thumb's only) of gain
-    `kp` (and `limit`)."""
+    `kp` (and `limit`: a bound in N·m, or `SPEC` for sr_description's per joint)."""
     def configure(hand, cfg) -> None:
         _configure(hand, cfg)
         for actuator in hand.actuators:
             if "THJ" in actuator.name or not thumb_only and "WRJ" not in actuator.name:
                 actuator.gainprm[0], actuator.biasprm[1] = kp, -kp
-                if limit is not None:
-                    actuator.forcerange = [-limit, limit]
+                bound = spec_limit(actuator.name) if limit == SPEC else limit
+                if bound is not None:
+                    actuator.forcerange = [-bound, bound]
     hand_module._configure_hand = configure
     compiled_model.cache_clear()
 
@@ -105,19 +127,22 @@ def reference_set() -> str:
 
 
 def main(objects: int = 60, ramp: float = 0.0, thumb: bool = False,
+         dexgraspbench: bool = False, spec_limits: bool = False,
          reference: bool = False) -> None:
     params = Params.load(REPO / "params.yaml")
     sim = dataclasses.replace(params.simulation, workers=1)  # the patch lives in this process
     test = seeded_test_primitives(params, objects)
     table = best_of_each_type(params, test)
-    variants = THUMB_VARIANTS if thumb else VARIANTS
+    variants = (THUMB_VARIANTS if thumb else DEXGRASPBENCH_VARIANTS if dexgraspbench
+                else SPEC_VARIANTS if spec_limits else VARIANTS)
     for (kp, limit), seconds in [(v, r) for v in variants for r in sorted({0.0, ramp})]:
         use_gains(kp, limit, thumb_only=thumb)
         use_ramp(seconds)
         rec = simulate_table(table, test, sim, params.hand)
         by_type = rec.groupby("kind")[["success", "disturb_success"]].mean().mul(100).round(1)
         servos = "thumb" if thumb else "fingers and thumb"
-        bound = "model" if limit is None else f"±{limit} N·m"
+        bound = ("model" if limit is None else limit if limit == SPEC
+                 else f"±{limit} N·m")
         print(f"== {servos}: kp {kp} N·m/rad, limit {bound}, "
               f"close {'at once' if seconds == 0 else f'ramped over {seconds} s'}: "
               f"{len(rec)} trials, success {100 * rec.success.mean():.1f}%, with pushes "
