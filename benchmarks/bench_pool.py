@@ -19,6 +19,7 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -54,7 +55,8 @@ def child(params: str, calls: list[int], workers: int, out: str) -> None:
     print(json.dumps({"calls": seconds, "total": total}))
 
 
-def run(version: str, lib: str | None, args, out: Path) -> dict:
+def run(lib: str | None, args, out: Path) -> dict:
+    """One child run with `lib` first on PYTHONPATH (None: this checkout); its timings."""
     env = dict(os.environ)
     if lib:
         env["PYTHONPATH"] = os.pathsep.join([lib, env.get("PYTHONPATH", "")])
@@ -80,18 +82,17 @@ def main() -> None:
         return
     if not args.before:
         ap.error("--before: the lib folder of the earlier commit is needed for the comparison")
-    outs = {v: Path(f"/tmp/bench_pool_{os.getpid()}_{v}.parquet") for v in ("before", "this")}
     print(f"calls of {calls} trials on {args.workers} workers, inside one trial_engine block")
-    for k in range(args.rounds):
-        for version, lib in (("before", args.before), ("this", None)):
-            r = run(version, lib, args, outs[version])
-            per_call = ", ".join(f"{s:.1f}" for s in r["calls"])
-            print(f"round {k + 1} {version:>6}: {r['total']:6.1f} s "
-                  f"({sum(calls) / r['total']:.1f} trials/s); per call {per_call} s")
-        same = pd.read_parquet(outs["before"]).equals(pd.read_parquet(outs["this"]))
-        print(f"round {k + 1}: records {'identical' if same else 'DIFFER'}")
-    for path in outs.values():
-        path.unlink(missing_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        outs = {v: Path(tmp) / f"{v}.parquet" for v in ("before", "this")}
+        for k in range(args.rounds):
+            for version, lib in (("before", args.before), ("this", None)):
+                r = run(lib, args, outs[version])
+                per_call = ", ".join(f"{s:.1f}" for s in r["calls"])
+                print(f"round {k + 1} {version:>6}: {r['total']:6.1f} s "
+                      f"({sum(calls) / r['total']:.1f} trials/s); per call {per_call} s")
+            same = pd.read_parquet(outs["before"]).equals(pd.read_parquet(outs["this"]))
+            print(f"round {k + 1}: records {'identical' if same else 'DIFFER'}")
 
 
 if __name__ == "__main__":
