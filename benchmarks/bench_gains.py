@@ -7,8 +7,8 @@ sensitivity figure, not a setting: for each (kp, torque limit) the planner's bes
 grasp type on `--objects` seeded test primitives is simulated under both protocols. The gains
 are changed in this process only (one worker), on every finger and thumb actuator.
 
-`--thumb` changes the thumb's servos only (kp 2 and 3 with Shadow's ±3 N·m thumb limit), the
-fingers keep the model's.
+`--thumb` changes the thumb's servos only (kp 2 and 3, every thumb joint at ±3 N·m: the limit
+sr_description gives the thumb's proximal joint), the fingers keep the model's.
 
 `--dexgraspbench` compares the model's servos with DexGraspBench's (JYChen18/DexGraspBench,
 `assets/hand/shadow/right_hand.xml`: kp 5 and ±3 N·m on every hand actuator; its README: the
@@ -47,7 +47,7 @@ from graspwgan.sim.trial import Trial, compiled_model
 
 REPO = Path(__file__).resolve().parents[1]
 VARIANTS = [(1.0, None), (3.0, 2.0), (10.0, 2.0)]  # (kp, ±limit N·m; None: the model's)
-THUMB_VARIANTS = [(1.0, None), (2.0, 3.0), (3.0, 3.0)]  # sr_description: thumb 3 N·m
+THUMB_VARIANTS = [(1.0, None), (2.0, 3.0), (3.0, 3.0)]  # ±3: sr_description's thumb proximal joint
 DEXGRASPBENCH_VARIANTS = [(1.0, None), (5.0, 3.0)]  # its Shadow hand's servos
 # sr_description's effort limits by the model's actuator (its THJ4 is Shadow's THJ5, ...);
 # every other finger actuator 2 N·m.
