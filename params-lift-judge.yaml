@@ -16,6 +16,7 @@ planner:               # the planner of that time: top and side power wraps plac
   power_side_center: [-0.02, 0.06]
   power_side_gap: 0.035
   power_side_depth_max: 1.0
+  power_side_top_max: 1.0  # every side wrap at half the object's height
   width_max: [0.06, 0.08, 0.09, 0.12]
   width_pref: [0.03, 0.05, 0.07, 0.08]
   type_prior: [0.1, 0.3, 0.2, -0.3]

@@ -101,6 +101,8 @@ planner:               # hand-engineered planner (graspwgan.baselines.planner); 
                                  # where the curled fingers close round it (swept, docs/simulation.md)
   power_side_gap: 0.02           # palm origin to object surface (palm surface at y = -0.011)
   power_side_depth_max: 0.07     # m; deeper along the approach and the fingers cannot reach round
+  power_side_top_max: 0.06       # m of the object above the wrap axis at most (wrap raised on tall
+                                 # ones): a taller part tips into the closing hand (docs/simulation.md)
   side_min_height: 0.07          # shorter objects: no side grasps (forearm hits the table)
   side_height_fraction: 0.5      # side grasp height as a fraction of object height
   width_min: [0.0, 0.015, 0.03, 0.04]   # m, grip width per type (type order as grasp.GRASP_TYPES)

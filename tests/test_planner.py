@@ -69,6 +69,21 @@ def test_bottle_gets_a_side_power_wrap_small_box_precision(cfg):
     assert GRASP_TYPES[grasp_type_index(plan_grasps(small, cfg, TOP_K)[0])] != "power"
 
 
+def test_side_wrap_rises_on_tall_objects_so_little_of_them_is_above_it(cfg):
+    """Half height on a short bottle; on a tall one at most `power_side_top_max` below the top
+    (a taller part above the wrap tips into the closing hand)."""
+    from graspwgan.scene.spec import PrimitiveObject
+
+    def axis_height(h: float) -> float:  # palm x points up: the axis is power_side_center[0] above
+        bottle = PrimitiveObject("c", "cylinder", (0.05, 0.05, h), 0.2, 1.0)
+        g = next(c.grasp for c in candidate_grasps(bottle, cfg)
+                 if c.label.startswith("power:side"))
+        return float(g[2] + cfg.power_side_center[0])
+
+    assert axis_height(0.10) == pytest.approx(0.05)
+    assert axis_height(0.18) == pytest.approx(0.18 - cfg.power_side_top_max)
+
+
 def test_grasps_stay_above_the_table(cfg, objects):
     for obj in objects:
         for g in plan_grasps(obj, cfg, TOP_K):

@@ -18,7 +18,9 @@ the best K. Candidates:
 - side power (boxes and cylinders taller than `side_min_height`, at most
   `power_side_depth_max` deep along the approach; a ball rolls out of a side wrap): palm
   facing the object horizontally, thumb up, fingers wrapping around its vertical axis, from
-  the four horizontal directions.
+  the four horizontal directions; at `side_height_fraction` of the height, but never more
+  than `power_side_top_max` below the top (a taller part above the wrap tips into the
+  closing hand and the object falls over).
 
 Ranking heuristic (higher is better), explicit so a reader can predict the order:
 
@@ -173,7 +175,8 @@ def _side_power(obj: PrimitiveObject, cfg: PlannerConfig) -> Raw:
             continue  # the curled fingers cannot reach round the far side
         rot = _side_rotation(alpha)
         radius = depth / 2
-        target = np.array([0.0, 0.0, cfg.side_height_fraction * h])
+        height = max(cfg.side_height_fraction * h, h - cfg.power_side_top_max)
+        target = np.array([0.0, 0.0, height])
         pos = _place(rot, target, np.array([sx, -(cfg.power_side_gap + radius), sz]))
         out.append((make_grasp(pos, mat_to_quat(rot), power), power,
                     f"side-power-{np.rad2deg(alpha):.0f}", _extent(obj, alpha + np.pi / 2)))

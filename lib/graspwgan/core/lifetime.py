@@ -46,6 +46,12 @@ def die_with_parent(sig: int = signal.SIGTERM, parent: int | None = None) -> Non
     threading.Thread(target=_watch, args=(parent, sig), daemon=True, name="parent-watch").start()
 
 
+def pool_worker_init(owner: int) -> None:
+    """Initializer of a spawned pool worker: killed at once when the pool's owner `owner`
+    dies, so a killed stage leaves no workers (SIGKILL: a worker has nothing to clean up)."""
+    die_with_parent(signal.SIGKILL, owner)
+
+
 def _watch(parent: int, sig: int) -> None:
     while os.getppid() == parent:
         time.sleep(1.0)

@@ -167,6 +167,7 @@ class PlannerConfig:
     power_side_center: tuple[float, ...] = field(metadata=bounded(length=2))
     power_side_gap: float = field(metadata=bounded(ge=0))
     power_side_depth_max: float = field(metadata=bounded(gt=0))  # object extent along approach
+    power_side_top_max: float = field(metadata=bounded(gt=0))  # object above the wrap axis
     side_min_height: float = field(metadata=bounded(gt=0))
     side_height_fraction: float = field(metadata=bounded(gt=0, lt=1))
     width_min: tuple[float, ...] = field(metadata=bounded(ge=0, length=4))

@@ -14,19 +14,14 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
-import signal
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from typing import TypeVar
 
-from graspwgan.core.lifetime import die_with_parent
+from graspwgan.core.lifetime import pool_worker_init
 
 Item = TypeVar("Item")
 Result = TypeVar("Result")
-
-
-def _init(owner: int) -> None:
-    die_with_parent(signal.SIGKILL, owner)
 
 
 def map_in_processes(fn: Callable[[Item], Result], items: Iterable[Item], workers: int
@@ -39,7 +34,7 @@ def map_in_processes(fn: Callable[[Item], Result], items: Iterable[Item], worker
         return
     before = set(mp.active_children())
     pool = ProcessPoolExecutor(min(workers, len(items)), mp_context=mp.get_context("spawn"),
-                               initializer=_init, initargs=(os.getpid(),))
+                               initializer=pool_worker_init, initargs=(os.getpid(),))
     try:
         yield from pool.map(fn, items)
     except GeneratorExit:  # the caller took what it needed: finish the running jobs, drop the rest

@@ -81,8 +81,9 @@ def _run_local(chunks: list[list[Task]], hand_cfg: HandConfig, cfg: SimulationCo
             return pool.run(chunks, hand_cfg, cfg, advance)
         finally:
             pool.close()
-    pool = pools.setdefault(workers, WorkerPool(workers))
-    return pool.run(chunks, hand_cfg, cfg, advance)
+    if workers not in pools:
+        pools[workers] = WorkerPool(workers)
+    return pools[workers].run(chunks, hand_cfg, cfg, advance)
 
 
 def evaluate_trials(objects: Sequence[SceneObject], grasps: np.ndarray,

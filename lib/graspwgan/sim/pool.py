@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import contextlib
 import os
-import signal
 import sys
 import types
 from collections.abc import Callable, Iterator
@@ -28,7 +27,7 @@ from multiprocessing import popen_spawn_posix
 from multiprocessing.context import SpawnContext, SpawnProcess
 
 from graspwgan.core.errors import WorkerPoolError
-from graspwgan.core.lifetime import die_with_parent
+from graspwgan.core.lifetime import pool_worker_init
 from graspwgan.core.params import HandConfig, SimulationConfig
 from graspwgan.sim.worker import Task, died, run_chunk
 
@@ -61,11 +60,6 @@ class _BareSpawnContext(SpawnContext):
     Process = _BareProcess
 
 
-def _worker_init(owner: int) -> None:
-    """A worker ends with the process that started it (a killed stage leaves no workers)."""
-    die_with_parent(signal.SIGKILL, owner)
-
-
 def _never_ran(attempts: int) -> WorkerPoolError:
     return WorkerPoolError(
         f"the trial worker pool finished no trial in {attempts} attempts: the workers die "
@@ -84,7 +78,7 @@ class WorkerPool:
         if self._executor is None:
             self._executor = ProcessPoolExecutor(
                 self.workers, mp_context=_BareSpawnContext(),
-                initializer=_worker_init, initargs=(os.getpid(),))
+                initializer=pool_worker_init, initargs=(os.getpid(),))
         return self._executor
 
     def close(self, terminate: bool = False) -> None:
