@@ -231,6 +231,7 @@ train_success:         # stage train_success (graspwgan.gan.success): P(lift | d
   seed: 0
   yaws_per_object: 1   # seeded yaws of each training object: 600 x 1 x 8 = 4,800 trials
   samples_per_image: 8 # GAN samples simulated per image
+  max_objects: 0       # training objects simulated, a seeded subset; 0: all (paper scale: 600)
   validation_share: 0.2  # of the training objects, held out to measure the ranker
   ranker:              # the network and its training, as train_ranker's
     seed: 0

@@ -20,6 +20,7 @@ from graspwgan.gan.success import (
     fit_success_ranker,
     held_out_objects,
     rank_samples,
+    ranker_objects,
     simulate_samples,
 )
 from graspwgan.scene.spec import PrimitiveObject
@@ -51,6 +52,18 @@ def test_samples_of_every_object_and_yaw_are_simulated_and_repeat_with_the_seed(
     assert trials["yaw"].nunique() == 4
     pd.testing.assert_frame_equal(trials.drop(columns=["grasp", "sim_time"]),
                                   again.trials.drop(columns=["grasp", "sim_time"]))
+
+
+def test_a_seeded_subset_of_the_objects_in_their_order_or_all_of_them(cfg):
+    objects = [PrimitiveObject(f"o{i}", "box", (0.05, 0.05, 0.05), 0.1, 1.0) for i in range(20)]
+    assert ranker_objects(objects, cfg) == objects  # max_objects 0: all
+    for n in (len(objects), 50):
+        assert ranker_objects(objects, dataclasses.replace(cfg, max_objects=n)) == objects
+    five = ranker_objects(objects, dataclasses.replace(cfg, max_objects=5))
+    order = [objects.index(o) for o in five]
+    assert len(five) == 5 and order == sorted(order) and order != list(range(5))
+    assert five == ranker_objects(objects, dataclasses.replace(cfg, max_objects=5))
+    assert five != ranker_objects(objects, dataclasses.replace(cfg, max_objects=5, seed=1))
 
 
 def _synthetic(n_objects: int, per_image: int, rng: np.random.Generator) -> SampleTrials:

@@ -355,6 +355,7 @@ class SuccessConfig:
     seed: int = field(metadata=bounded(ge=0))
     yaws_per_object: int = field(metadata=bounded(ge=1))  # seeded yaws of each train object
     samples_per_image: int = field(metadata=bounded(ge=1))  # GAN samples simulated per image
+    max_objects: int = field(metadata=bounded(ge=0))  # seeded subset of train objects; 0: all
     validation_share: float = field(metadata=bounded(ge=0, lt=1))  # objects held out, measured
     ranker: RankerConfig
 

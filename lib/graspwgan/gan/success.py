@@ -39,8 +39,9 @@ class SampleTrials:
 def simulate_samples(objects: list[PrimitiveObject], generator: Generator, cfg: SuccessConfig,
                      cam: CameraConfig, sim: SimulationConfig, hand: HandConfig,
                      progress: bool = True) -> SampleTrials:
-    """`cfg.samples_per_image` GAN samples of every object at each of its seeded yaws, each
-    simulated (protocol 1 and the pushes)."""
+    """`cfg.samples_per_image` GAN samples of every object (of `ranker_objects`) at each of
+    its seeded yaws, each simulated (protocol 1 and the pushes)."""
+    objects = ranker_objects(objects, cfg)
     scenes = [(o, y) for o, yaws in zip(objects, _yaws(len(objects), cfg), strict=True)
               for y in yaws]
     yaws = np.array([y for _, y in scenes])
@@ -53,6 +54,15 @@ def simulate_samples(objects: list[PrimitiveObject], generator: Generator, cfg: 
     trials = trials.assign(scene=scene, yaw=yaws[scene], sample=np.tile(np.arange(n), len(scenes)),
                            grasp=list(grasps))
     return SampleTrials(trials.reset_index(drop=True), images)
+
+
+def ranker_objects(objects: list[PrimitiveObject], cfg: SuccessConfig) -> list[PrimitiveObject]:
+    """All the objects, or a seeded `cfg.max_objects` of them in their order: the ranker
+    needs a few thousand samples, not 8 of each of the paper scale's 6,608 objects (53k trials)."""
+    if cfg.max_objects == 0 or cfg.max_objects >= len(objects):
+        return list(objects)
+    rng = np.random.default_rng(cfg.seed)
+    return [objects[i] for i in np.sort(rng.choice(len(objects), cfg.max_objects, replace=False))]
 
 
 def _yaws(n_objects: int, cfg: SuccessConfig) -> np.ndarray:
