@@ -3,6 +3,11 @@
 prep_primitives:
   n_train: 6608
   n_test_per_shape: 1000
+label_primitives:      # the paper's 2 grasps per object: the first two that hold, in the
+  top_k: 2             # planner's order (modes would simulate every candidate: ~48k trials)
+  selection: rank
+train_success:
+  max_objects: 600     # the ranker's samples: 8 of each of 600 objects, as by default
 augment:
   primitives:
     rotations: 16

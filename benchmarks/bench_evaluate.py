@@ -1,10 +1,11 @@
 """Table 1 on fresh test objects, and the wall time of evaluate_primitives.
 
 Runs the stage's library call (planner, planner on the fitted shape, GAN, the critic's pick
-of the GAN's samples; both judge protocols) on `--objects` test primitives (a third of each
-shape, drawn like the pipeline's test split, at seeded yaws) with the trained networks in
-models/primitives, and writes the whole Table 1 report for them (`--out`). Needs trained
-models (`dvc repro`). The success-coverage study is left out: it is 90 objects at any size.
+of the GAN's samples and the success ranker's; both judge protocols) on `--objects` test
+primitives (a third of each shape, drawn like the pipeline's test split, at seeded yaws) with
+the trained networks in models/primitives and models/success, and writes the whole Table 1
+report for them (`--out`). Needs trained models (`dvc repro`). The success-coverage study is
+left out: it is 90 objects at any size.
 
     python benchmarks/bench_evaluate.py [--objects 3000] [--workers 2] [--out FILE]
 """
@@ -17,6 +18,7 @@ from pathlib import Path
 
 import typer
 
+from graspwgan.baselines.ranker import load_ranker
 from graspwgan.core.params import Params
 from graspwgan.gan.sampling import load_critic, load_generator
 from graspwgan.objects.primitives import objects_from_table, sample_primitives
@@ -28,6 +30,7 @@ from graspwgan.reports.table1 import (
 )
 
 PARAMS = Path(__file__).resolve().parents[1] / "params.yaml"
+SUCCESS = Path("models/success/primitives.pt")
 
 
 def seeded_test_primitives(params: Params, n: int) -> list:
@@ -47,7 +50,8 @@ def main(objects: int = 3000, workers: int = 2, out: Path | None = None) -> None
     generator, _ = load_generator("models/primitives")
     start = time.perf_counter()
     records, div = evaluate_primitives(test, generator, params, progress=False,
-                                       critic=load_critic("models/primitives"))
+                                       critic=load_critic("models/primitives"),
+                                       success=load_ranker(SUCCESS))
     total = time.perf_counter() - start
     print(f"evaluate_primitives: {len(test)} objects x {records['method'].nunique()} methods = "
           f"{len(records)} trials on {workers} workers in {total:.0f} s "

@@ -11,8 +11,12 @@
    size), which the planner does not propose.
 4. Bottles: the params' side wrap on upright cylinders of 4.5-7 cm diameter, 10 and 14 cm
    tall, under both protocols.
+5. Tall objects: upright cylinders and square boxes 4-7 cm wide and 8-20 cm tall, at four
+   yaws, with the wrap axis at most `top` below the object's top for each `top` of the sweep
+   (`planner.power_side_top_max`; 1.0 m: always at half height, the earlier planner). None of
+   them is a test object.
 
-    python benchmarks/bench_power.py [--objects 90] [--workers 2]
+    python benchmarks/bench_power.py [--objects 90] [--workers 2] [--part tall ...]
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 from pathlib import Path
+from typing import Annotated
 
 import numpy as np
 import pandas as pd
@@ -125,15 +130,70 @@ def bottles(params: Params) -> None:
           .fillna("").to_string(index=False))
 
 
-def main(objects: int = 90, workers: int = 2) -> None:
+TALL_WIDTHS = (0.04, 0.045, 0.05, 0.055, 0.06, 0.065, 0.07)
+TALL_HEIGHTS = (0.08, 0.10, 0.12, 0.14, 0.16, 0.18, 0.20)
+TALL_YAWS = (0.3, 1.1, 1.9, 2.6)
+TOPS = (1.0, 0.065, 0.06, 0.055, 0.05)
+
+
+def _upright(shape: str, width: float, height: float, density: float) -> PrimitiveObject:
+    area = np.pi * width * width / 4 if shape == "cylinder" else width * width
+    return PrimitiveObject(f"{shape}-{100 * width:.1f}x{100 * height:.0f}cm", shape,
+                           (width, width, height), density * area * height, 1.0)
+
+
+def tall_objects(params: Params) -> None:
+    """How high on a tall object the side wrap must sit: the sweep of `power_side_top_max`."""
+    print("== side power wraps on upright objects 4-7 cm wide, 8-20 cm tall, 4 yaws: the wrap "
+          "axis at most `top` below the top (1.0: at half height)")
+    density = params.prep_primitives.density
+    for top in TOPS:
+        planner = dataclasses.replace(params.planner, power_side_top_max=top)
+        objs, grasps, heights = [], [], []
+        for shape, width, height, yaw in itertools.product(
+                ("cylinder", "box"), TALL_WIDTHS, TALL_HEIGHTS, TALL_YAWS):
+            obj = _upright(shape, width, height, density)
+            grasp = next(c.grasp for c in candidate_grasps(obj, planner)
+                         if c.label.startswith("power:side"))
+            objs.append(obj)
+            grasps.append(rotate_grasps_about_z(grasp, yaw)[0])
+            heights.append(height)
+        rec = evaluate_trials(objs, np.stack(grasps), None, params.simulation, params.hand)
+        rec = rec.assign(shape=[o.shape for o in objs], height=heights)
+        mark = " (params)" if top == params.planner.power_side_top_max else ""
+        print(f"top {top:.3f}{mark}: {_rate(rec)}; failures {rec.reason.value_counts().to_dict()}")
+        for shape, part in rec.groupby("shape"):
+            by_height = part.groupby("height").agg(lift=("success", "sum"),
+                                                   pushes=("disturb_success", "sum"))
+            by_height.index = [f"{100 * h:.0f} cm" for h in by_height.index]
+            print(f"  {shape}: {_rate(part)}; of {len(TALL_WIDTHS) * len(TALL_YAWS)} a height:")
+            print(by_height.T.to_string())
+
+
+PARTS = ("placement", "top", "balls", "bottles", "tall")
+
+
+def main(objects: int = 90, workers: int = 2,
+         part: Annotated[list[str] | None, typer.Option(help=f"parts to run, of {PARTS}")] = None
+         ) -> None:
+    part = list(PARTS) if part is None else part
+    unknown = sorted(set(part) - set(PARTS))
+    if unknown:
+        raise typer.BadParameter(f"unknown part {unknown}: choose from {PARTS}")
     params = Params.load(REPO / "params.yaml")
     params = dataclasses.replace(
         params, simulation=dataclasses.replace(params.simulation, workers=workers))
     test = seeded_test_primitives(params, objects)
-    placement_sweep(params, [o for o in test if o.shape != "sphere"])
-    top_wraps(params, test)
-    ball_wraps(params, [o for o in test if o.shape == "sphere"])
-    bottles(params)
+    if "placement" in part:
+        placement_sweep(params, [o for o in test if o.shape != "sphere"])
+    if "top" in part:
+        top_wraps(params, test)
+    if "balls" in part:
+        ball_wraps(params, [o for o in test if o.shape == "sphere"])
+    if "bottles" in part:
+        bottles(params)
+    if "tall" in part:
+        tall_objects(params)
 
 
 if __name__ == "__main__":
