@@ -26,7 +26,6 @@ from graspwgan.core.params import Params
 from graspwgan.gan.sampling import load_generator
 from graspwgan.reports.table1 import (
     METHOD_NAMES,
-    METHODS,
     gan_grasps,
     method_grasps,
 )
@@ -37,12 +36,13 @@ from graspwgan.sim.engine import simulate_table
 REPO = Path(__file__).resolve().parents[1]
 FRICTIONS = (0.7, 1.0)
 MASS_FACTORS = (1.0, 2.0)
+GRID_METHODS = ["baseline", "baseline_fitting", "gan"]  # the three methods the grid reruns
 
 
 def cell_rates(records: pd.DataFrame) -> pd.DataFrame:
     """Total success per method and protocol, with counts and Wilson intervals."""
     records = records.assign(all="total")
-    return pd.concat([rate_cells(records, "all", "method", column_order=list(METHODS),
+    return pd.concat([rate_cells(records, "all", "method", column_order=GRID_METHODS,
                                  success=col).assign(protocol=col)
                       for col in PROTOCOLS], ignore_index=True).query("all == 'Total'")
 
@@ -77,14 +77,14 @@ def report(grid: pd.DataFrame, n_objects: int) -> str:
              "Wilson interval). Command: `python benchmarks/bench_sensitivity.py`.", ""]
     for protocol, title in PROTOCOLS.items():
         lines += [f"## Protocol: {title}", "",
-                  "| hand friction | mass | " + " | ".join(METHOD_NAMES[m] for m in METHODS)
-                  + " |", "|---" * (len(METHODS) + 2) + "|"]
+                  "| hand friction | mass | " + " | ".join(METHOD_NAMES[m] for m in GRID_METHODS)
+                  + " |", "|---" * (len(GRID_METHODS) + 2) + "|"]
         mine = grid[grid.protocol == protocol]
         for (friction, factor), cell in mine.groupby(["friction", "mass_factor"]):
             by = cell.set_index("method")
             vals = [f"{100 * by.loc[m, 'rate']:.1f}% ({by.loc[m, 'successes']}/"
                     f"{by.loc[m, 'trials']}; {100 * by.loc[m, 'ci_low']:.0f}–"
-                    f"{100 * by.loc[m, 'ci_high']:.0f})" for m in METHODS]
+                    f"{100 * by.loc[m, 'ci_high']:.0f})" for m in GRID_METHODS]
             lines.append(f"| {friction} | ×{factor:g} | " + " | ".join(vals) + " |")
         orders, holds = ordering(grid, protocol)
         lines += ["", "Method order (best first) in each cell: "
