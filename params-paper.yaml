@@ -13,6 +13,8 @@ augment:
     rotations: 16
 train:
   primitives:
-    epochs: 500
-    batch_size: 128  # ≈ 27 s per epoch on 2 CPU cores (benchmarks/bench_wgan.py)
+    epochs: 200      # paper: 500. 97,904 rows at ~5,250 samples/s = ~19 s an epoch on 2 CPU
+                     # cores; 500 would be 2.6 h of training alone, 200 (153k generator steps,
+                     # 3.5x the default's) keeps the whole run near 1 h 40 min (docs/benchmarks.md)
+    batch_size: 128
     lr: 1.0e-4
