@@ -31,7 +31,7 @@ import pandas as pd
 import typer
 from bench_evaluate import seeded_test_primitives  # benchmarks/ is the script's path
 
-from graspwgan.baselines.planner import candidate_grasps
+from graspwgan.baselines.planner import Candidate, candidate_grasps
 from graspwgan.core.grasp import rotate_grasps_about_z
 from graspwgan.core.params import Params, PlannerConfig
 from graspwgan.scene.depth import object_yaws
@@ -49,14 +49,20 @@ def _unlimited(cfg: PlannerConfig, **placement: object) -> PlannerConfig:
     return dataclasses.replace(cfg, power_side_depth_max=1.0, width_max=widths, **placement)
 
 
+def best_power(obj: PrimitiveObject, planner: PlannerConfig, approach: str = "side"
+               ) -> Candidate | None:
+    """The planner's best `approach` ("side" or "top") power candidate of `obj`, if any."""
+    return next((c for c in candidate_grasps(obj, planner)
+                 if c.label.startswith(f"power:{approach}")), None)
+
+
 def power_trials(params: Params, objects: list, planner: PlannerConfig, approach: str
                  ) -> pd.DataFrame:
     """The best `approach` ("side" or "top") power candidate of each object, at its seeded yaw."""
     yaws = object_yaws(len(objects), params.evaluate_primitives.seed)
     rows = []
     for obj, yaw in zip(objects, yaws, strict=True):
-        cand = next((c for c in candidate_grasps(obj, planner)
-                     if c.label.startswith(f"power:{approach}")), None)
+        cand = best_power(obj, planner, approach)
         if cand is None:
             continue
         heading = float(cand.label.rsplit("-", 1)[1])
@@ -106,24 +112,26 @@ def ball_wraps(params: Params, balls: list) -> None:
     planner = _unlimited(params.planner)
     for ball, yaw in zip(balls, yaws, strict=True):
         cyl = PrimitiveObject(ball.object_id, "cylinder", ball.size, ball.mass, ball.friction)
-        grasp = next((c.grasp for c in candidate_grasps(cyl, planner)
-                      if c.label.startswith("power:side")), None)
-        if grasp is not None:  # placed as for the cylinder of the ball's size, then simulated
+        cand = best_power(cyl, planner)
+        if cand is not None:  # placed as for the cylinder of the ball's size, then simulated
             rows.append({"object_id": ball.object_id, "yaw": float(yaw),
-                         "grasp": rotate_grasps_about_z(grasp, float(yaw))[0]})
+                         "grasp": rotate_grasps_about_z(cand.grasp, float(yaw))[0]})
     rec = simulate_table(pd.DataFrame(rows), balls, params.simulation, params.hand)
     print(f"== side power wraps on balls (params placement): {_rate(rec)}")
 
 
+def _upright(shape: str, width: float, height: float, density: float) -> PrimitiveObject:
+    """An upright cylinder or square box of `width` × `height` at `density`."""
+    area = np.pi * width * width / 4 if shape == "cylinder" else width * width
+    return PrimitiveObject(f"{shape}-{100 * width:.1f}x{100 * height:.0f}cm", shape,
+                           (width, width, height), density * area * height, 1.0)
+
+
 def bottles(params: Params) -> None:
     density = params.prep_primitives.density
-    objs, grasps = [], []
-    for d, h in itertools.product((0.045, 0.05, 0.055, 0.06, 0.065, 0.07), (0.10, 0.14)):
-        obj = PrimitiveObject(f"cylinder-{100 * d:.1f}x{100 * h:.0f}cm", "cylinder", (d, d, h),
-                              density * np.pi * d * d / 4 * h, 1.0)
-        objs.append(obj)
-        grasps.append(next(c.grasp for c in candidate_grasps(obj, params.planner)
-                           if c.label.startswith("power:side")))
+    objs = [_upright("cylinder", d, h, density) for d, h in itertools.product(
+        (0.045, 0.05, 0.055, 0.06, 0.065, 0.07), (0.10, 0.14))]
+    grasps = [best_power(obj, params.planner).grasp for obj in objs]
     rec = evaluate_trials(objs, np.stack(grasps), None, params.simulation, params.hand)
     print(f"== bottles, the params' side wrap: {_rate(rec)}")
     print(rec[["object_id", "success", "disturb_success", "reason", "disturb_fail"]]
@@ -136,12 +144,6 @@ TALL_YAWS = (0.3, 1.1, 1.9, 2.6)
 TOPS = (1.0, 0.065, 0.06, 0.055, 0.05)
 
 
-def _upright(shape: str, width: float, height: float, density: float) -> PrimitiveObject:
-    area = np.pi * width * width / 4 if shape == "cylinder" else width * width
-    return PrimitiveObject(f"{shape}-{100 * width:.1f}x{100 * height:.0f}cm", shape,
-                           (width, width, height), density * area * height, 1.0)
-
-
 def tall_objects(params: Params) -> None:
     """How high on a tall object the side wrap must sit: the sweep of `power_side_top_max`."""
     print("== side power wraps on upright objects 4-7 cm wide, 8-20 cm tall, 4 yaws: the wrap "
@@ -149,17 +151,14 @@ def tall_objects(params: Params) -> None:
     density = params.prep_primitives.density
     for top in TOPS:
         planner = dataclasses.replace(params.planner, power_side_top_max=top)
-        objs, grasps, heights = [], [], []
+        objs, grasps = [], []
         for shape, width, height, yaw in itertools.product(
                 ("cylinder", "box"), TALL_WIDTHS, TALL_HEIGHTS, TALL_YAWS):
             obj = _upright(shape, width, height, density)
-            grasp = next(c.grasp for c in candidate_grasps(obj, planner)
-                         if c.label.startswith("power:side"))
             objs.append(obj)
-            grasps.append(rotate_grasps_about_z(grasp, yaw)[0])
-            heights.append(height)
+            grasps.append(rotate_grasps_about_z(best_power(obj, planner).grasp, yaw)[0])
         rec = evaluate_trials(objs, np.stack(grasps), None, params.simulation, params.hand)
-        rec = rec.assign(shape=[o.shape for o in objs], height=heights)
+        rec = rec.assign(height=[o.size[2] for o in objs])  # the records carry the shape
         mark = " (params)" if top == params.planner.power_side_top_max else ""
         print(f"top {top:.3f}{mark}: {_rate(rec)}; failures {rec.reason.value_counts().to_dict()}")
         for shape, part in rec.groupby("shape"):
