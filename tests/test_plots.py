@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from graspwgan.plots.gallery import best_grasps
 from graspwgan.plots.outcomes import (
@@ -70,3 +71,12 @@ def test_each_figure_is_a_png(tmp_path: Path):
              type_confusion(_records(), tmp_path / "c.png")]
     for p in paths:
         assert p.read_bytes()[:8] == PNG and p.stat().st_size > 5000
+
+
+@pytest.mark.parametrize("ok", [True, False])
+def test_success_by_width_draws_bins_that_all_succeed_or_all_fail(tmp_path, ok):
+    """At a rate of 1 (or 0) the Wilson interval's end differs from the rate by rounding
+    only; the error bars must still be drawn (the paper-scale run's 3,000 objects hit it)."""
+    records = _records().assign(success=ok, disturb_success=ok)
+    path = success_by_width(records, _objects(), NAMES, tmp_path / "w.png", "T")
+    assert path.read_bytes()[:8] == PNG

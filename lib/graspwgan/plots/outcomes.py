@@ -51,8 +51,10 @@ def success_by_width(records: pd.DataFrame, objects: pd.DataFrame, names: dict[s
             rate = counts["sum"] / counts["count"].where(counts["count"] > 0)
             ci = np.array([wilson_interval(int(s), int(n)) for s, n in counts.to_numpy()])
             x = centres + (k - 1) * 0.15  # side by side, so the intervals do not hide each other
-            ax.errorbar(x, 100 * rate, yerr=[100 * (rate - ci[:, 0]), 100 * (ci[:, 1] - rate)],
-                        marker="o", ms=4, capsize=3, lw=1.2, label=names[method])
+            # at a rate of 0 or 1 the interval's end differs from it by rounding only
+            yerr = np.clip([100 * (rate - ci[:, 0]), 100 * (ci[:, 1] - rate)], 0, None)
+            ax.errorbar(x, 100 * rate, yerr=yerr, marker="o", ms=4, capsize=3, lw=1.2,
+                        label=names[method])
         ax.set_title(label, fontsize=9)
         ax.set_xlabel("object width, smaller horizontal side (cm)", fontsize=8)
         ax.set_ylim(-2, 102)
