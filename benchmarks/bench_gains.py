@@ -18,6 +18,10 @@ hand's kp raised from 1 to 5), fingers and thumb alike.
 own robot description (shadow-robot/sr_common, `sr_description/hand/xacro`: every finger joint
 2 N·m; thumb base 5, proximal 3, hub 2, middle 2, distal 1 N·m), fingers and thumb alike.
 
+`--shadow` compares the model's servos with Shadow Robot's own simulated controllers
+(`hand.servos: shadow`, graspwgan.sim.servos: PID with a bounded integral term, from
+shadow-robot/sr_common `sr_description/hand/config/rh_controller_gazebo.yaml`).
+
 `--reference` also judges the reference set of `tests/test_judge_reference.py` (20 good grasps,
 103 must-fail ones) under each variant.
 
@@ -25,7 +29,7 @@ own robot description (shadow-robot/sr_common, `sr_description/hand/xacro`: ever
 posture over S seconds of the close, as a trajectory controller would, instead of at once.
 
     python benchmarks/bench_gains.py [--objects 60] [--ramp 0.3] [--thumb | --dexgraspbench |
-                                     --spec-limits] [--reference]
+                                     --spec-limits | --shadow] [--reference]
 """
 
 from __future__ import annotations
@@ -110,7 +114,7 @@ def best_of_each_type(params: Params, objects: list) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def reference_set() -> str:
+def reference_set(servos: str = "model") -> str:
     """The judge's reference set under the gains in use: good grasps that hold, must-fail
     grasps that succeed (in this process: the gains are patched here only)."""
     import sys
@@ -119,19 +123,38 @@ def reference_set() -> str:
     import tests.test_judge_reference as ref
 
     ref.evaluate_trials = lambda *a, **k: evaluate_trials(*a, **{**k, "workers": 1})
-    judged = ref.judged.__wrapped__()
+    judged = ref.judge.__wrapped__(servos)
     good = [(o, k, r) for o, k, s, r in judged["good"] if not s]
     bad = sum(s for *_, s, _ in judged["bad"])
     return (f"reference set: {len(judged['good']) - len(good)} of {len(judged['good'])} good "
             f"grasps hold, {bad} of {len(judged['bad'])} must-fail succeed; failing good: {good}")
 
 
+def compare_servos(params: Params, test: list, reference: bool) -> None:
+    """The model's position servos against Shadow's simulated PID controllers, both as
+    `hand.servos` selects them (no patching: any worker count), the planner placing its
+    grasps for the grip of each."""
+    for servos in ("model", "shadow"):
+        with_servos = params.with_servos(servos)
+        table = best_of_each_type(with_servos, test)
+        rec = simulate_table(table, test, with_servos.simulation, with_servos.hand)
+        print(f"== servos {servos}: {len(rec)} trials, success {100 * rec.success.mean():.1f}%, "
+              f"with pushes {100 * rec.disturb_success.mean():.1f}%")
+        by_type = rec.groupby("kind")[["success", "disturb_success"]].mean().mul(100).round(1)
+        print(by_type.to_string())
+        print(rec.groupby("kind")["reason"].value_counts().unstack(fill_value=0).to_string())
+        if reference:
+            print(reference_set(servos))
+
+
 def main(objects: int = 60, ramp: float = 0.0, thumb: bool = False,
-         dexgraspbench: bool = False, spec_limits: bool = False,
+         dexgraspbench: bool = False, spec_limits: bool = False, shadow: bool = False,
          reference: bool = False) -> None:
     params = Params.load(REPO / "params.yaml")
     sim = dataclasses.replace(params.simulation, workers=1)  # the patch lives in this process
     test = seeded_test_primitives(params, objects)
+    if shadow:
+        return compare_servos(params, test, reference)
     table = best_of_each_type(params, test)
     variants = (THUMB_VARIANTS if thumb else DEXGRASPBENCH_VARIANTS if dexgraspbench
                 else SPEC_VARIANTS if spec_limits else VARIANTS)

@@ -18,6 +18,8 @@ the firm-grasp judge issue (goal: >= 90 % of good grasps).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
@@ -61,9 +63,11 @@ def must_fail_variants(obj: PrimitiveObject, grasp: np.ndarray) -> list[tuple]:
             (obj, moved(grasp, [0, 0, -0.15]), "15 cm short")]
 
 
-@pytest.fixture(scope="module")
-def judged() -> dict[str, list[tuple[str, str, bool, str]]]:
-    params = Params.load(PARAMS)
+@functools.cache
+def judge(servos: str) -> dict[str, list[tuple[str, str, bool, str]]]:
+    """The good and must-fail grasps judged with the params physics and `servos` (the planner
+    placing its grasps for the grip of those servos)."""
+    params = Params.load(PARAMS).with_servos(servos)
     density = params.prep_primitives.density
     good, bad = [], []
     for shape, size in SIZES:
@@ -86,6 +90,16 @@ def judged() -> dict[str, list[tuple[str, str, bool, str]]]:
     return {"good": out[:len(good)], "bad": out[len(good):]}
 
 
+@pytest.fixture(scope="module")
+def judged() -> dict[str, list[tuple[str, str, bool, str]]]:
+    return judge("model")
+
+
+@pytest.fixture(scope="module")
+def judged_shadow() -> dict[str, list[tuple[str, str, bool, str]]]:
+    return judge("shadow")
+
+
 def test_no_must_fail_grasp_succeeds(judged):
     assert len(judged["bad"]) == 103
     assert [(o, k, r) for o, k, s, r in judged["bad"] if s] == []
@@ -97,11 +111,20 @@ def test_precision_grasps_on_small_objects_hold(judged):
     assert [x for x in small if not x[2]] == []
 
 
-@pytest.mark.xfail(strict=True, reason="firm-grasp judge issue, goal >= 90 % of the good "
-                                        "grasps: measured 16 of 20 (compliant fingers: pinches "
-                                        "on the 6-7 cm objects sag more than 2 cm)")
+@pytest.mark.xfail(strict=True, reason="the model's servos: 16 of 20 good grasps hold "
+                                        "(compliant fingers: pinches on the 6-7 cm objects "
+                                        "sag more than 2 cm); goal >= 90 %")
 def test_good_reference_grasps_hold(judged):
     assert sum(s for _, _, s, _ in judged["good"]) >= 0.9 * len(judged["good"])
+
+
+def test_shadow_servos_hold_the_good_grasps_and_no_must_fail_one(judged_shadow):
+    """Shadow's own PID controllers (graspwgan.sim.servos): the integral term winds up against
+    the load, so the larger objects' pinches do not sag out of the 2 cm bound (measured: 20 of
+    20 good grasps hold, 0 of 103 must-fail succeed)."""
+    good = judged_shadow["good"]
+    assert sum(s for _, _, s, _ in good) >= 0.9 * len(good), [g for g in good if not g[2]]
+    assert [(o, k, r) for o, k, s, r in judged_shadow["bad"] if s] == []
 
 
 def test_side_power_wraps_hold_bottles_under_both_protocols():

@@ -289,7 +289,8 @@ def to_shadow_grasps(cands: GpdCandidates, gpd_cfg: GpdConfig) -> np.ndarray:
 
     Widths beyond the hand's widest pre-grasp opening use that opening (the fingers still
     close from it), so every candidate maps to a grasp."""
-    profile = grip_profile(SHADOW_TYPE, gpd_cfg.profile_timestep, gpd_cfg.profile_time)
+    profile = grip_profile(SHADOW_TYPE, gpd_cfg.profile_timestep, gpd_cfg.profile_time,
+                           gpd_cfg.profile_servos)
     widest = float(profile.aperture[0])
     out = np.zeros((len(cands), len(GRASP_TYPES) + 7))
     for i in range(len(cands)):

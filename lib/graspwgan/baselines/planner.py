@@ -72,9 +72,11 @@ class GripProfile:
 
 
 @functools.cache
-def grip_profile(grasp_type: int, timestep: float, duration: float) -> GripProfile:
-    """Close the precision posture of `grasp_type` on nothing and record the tips (cached)."""
-    thumb, fingers = free_hand_tips(grasp_type, timestep, duration)
+def grip_profile(grasp_type: int, timestep: float, duration: float, servos: str = "model"
+                 ) -> GripProfile:
+    """Close the precision posture of `grasp_type` on nothing under `servos` and record the
+    tips (cached)."""
+    thumb, fingers = free_hand_tips(grasp_type, timestep, duration, servos)
     u = fingers - thumb
     return GripProfile(np.linalg.norm(u, axis=1), (thumb + fingers) / 2,
                        np.arctan2(u[:, 2], u[:, 0]))
@@ -125,8 +127,9 @@ def _precision(obj: PrimitiveObject, cfg: PlannerConfig) -> Raw:
     for alpha in HEADINGS:
         width = _extent(obj, alpha)
         for t in range(3):
-            contact = grip_profile(t, cfg.profile_timestep, cfg.profile_time).at_width(
-                width + cfg.pinch_pad)
+            profile = grip_profile(t, cfg.profile_timestep, cfg.profile_time,
+                                   cfg.profile_servos)
+            contact = profile.at_width(width + cfg.pinch_pad)
             if contact is None:
                 continue
             mid, beta = contact

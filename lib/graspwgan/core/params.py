@@ -15,6 +15,7 @@ for the stage `augment@<dataset>`).
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -61,6 +62,8 @@ class HandConfig:
     timestep: float = field(metadata=bounded(gt=0, le=0.01))
     gravcomp: bool
     weld_solref: tuple[float, ...] = field(metadata=bounded(gt=0, length=2))
+    # model: the hand model's position servos; shadow: Shadow Robot's simulated PID controllers
+    servos: Literal["model", "shadow"]
 
 
 @dataclass(frozen=True)
@@ -156,6 +159,7 @@ class PlannerConfig:
     pinch_pad: float = field(metadata=bounded(ge=0))
     profile_timestep: float = field(metadata=bounded(gt=0))
     profile_time: float = field(metadata=bounded(gt=0))
+    profile_servos: Literal["model", "shadow"]  # the hand's: must equal hand.servos
     precision_depth: float = field(metadata=bounded(gt=0))
     precision_depth_fraction: float = field(metadata=bounded(gt=0, le=1))
     palm_gap: float = field(metadata=bounded(ge=0))
@@ -228,6 +232,7 @@ class GpdConfig:
     shadow_table_clearance: float  # m; lowest Shadow hand point allowed (pre-grasp posture)
     profile_timestep: float = field(metadata=bounded(gt=0))  # as planner.profile_timestep
     profile_time: float = field(metadata=bounded(gt=0))  # as planner.profile_time
+    profile_servos: Literal["model", "shadow"]  # as planner.profile_servos
 
     @property
     def aperture(self) -> float:
@@ -520,11 +525,24 @@ class Params:
         if bad:
             raise ConfigError(f"own_objects: name(s) {bad} must be letters, digits, _ or -: "
                               "each becomes a stage name and a folder")
+        for key, servos in (("planner.profile_servos", self.planner.profile_servos),
+                            ("gpd.profile_servos", self.gpd.profile_servos)):
+            if servos != self.hand.servos:
+                raise ConfigError(f"{key} ({servos}) must equal hand.servos "
+                                  f"({self.hand.servos}): grasps are placed for the grip of "
+                                  "the hand that the trials simulate")
         for section in ("augment", "train"):
             keys = set(getattr(self, section))
             if keys != set(DATASETS):
                 raise ConfigError(f"{section}: needs exactly the datasets {list(DATASETS)}, "
                                   f"got {sorted(keys)}")
+
+    def with_servos(self, servos: str) -> Params:
+        """These params with `servos` for the hand and for the grip profiles measured on it."""
+        return dataclasses.replace(
+            self, hand=dataclasses.replace(self.hand, servos=servos),
+            planner=dataclasses.replace(self.planner, profile_servos=servos),
+            gpd=dataclasses.replace(self.gpd, profile_servos=servos))
 
     @classmethod
     def load(cls, path: str | Path = "params.yaml") -> Params:

@@ -27,6 +27,7 @@ from graspwgan.core.params import HandConfig
 from graspwgan.core.rotations import quat_conj, quat_mul, rotate_vec
 from graspwgan.scene.spec import OBJECT_BODY, PrimitiveObject, SceneObject, build_scene_spec
 from graspwgan.sim.postures import postures
+from graspwgan.sim.servos import drop_model_servos, with_shadow_servos
 
 PREFIX = "robot0:"
 MOUNT_BODY = "robot0:hand mount"
@@ -80,13 +81,19 @@ def _hand_xml(assets: Path) -> str:
 
 
 @functools.cache
-def _hand_template() -> mujoco.MjSpec:
-    return mujoco.MjSpec.from_string(_hand_xml(asset_dir()))
+def _hand_template(servos: str = "model") -> mujoco.MjSpec:
+    xml = _hand_xml(asset_dir())
+    if servos == "model":
+        return mujoco.MjSpec.from_string(xml)
+    hand = mujoco.MjSpec.from_string(with_shadow_servos(xml, _hand_template("model")))
+    drop_model_servos(hand)
+    return hand
 
 
-def load_hand_spec() -> mujoco.MjSpec:
-    """A fresh spec of the bare hand; parsed once per process, then copied (cheap)."""
-    return _hand_template().copy()
+def load_hand_spec(servos: str = "model") -> mujoco.MjSpec:
+    """A fresh spec of the bare hand with `servos` (graspwgan.sim.servos); parsed once per
+    process, then copied (cheap)."""
+    return _hand_template(servos).copy()
 
 
 def _configure_hand(hand: mujoco.MjSpec, cfg: HandConfig) -> None:
@@ -133,7 +140,7 @@ def _quiet_empty_prefix_warning() -> Iterator[None]:
 
 def attach_hand(scene: mujoco.MjSpec, cfg: HandConfig) -> mujoco.MjSpec:
     """Add the floating hand (free joint welded to a mocap body) to a scene spec, in place."""
-    hand = load_hand_spec()
+    hand = load_hand_spec(cfg.servos)
     _configure_hand(hand, cfg)
     frame = scene.worldbody.add_frame()
     with _quiet_empty_prefix_warning():
@@ -267,13 +274,13 @@ def mount_pose_for_palm(index: HandIndex, pos: np.ndarray, quat: np.ndarray
 PRECISION_FINGERS = (("ff",), ("ff", "mf"), ("ff", "mf", "rf", "lf"))
 
 
-def free_hand(grasp_type: int, timestep: float = 0.002
+def free_hand(grasp_type: int, timestep: float = 0.002, servos: str = "model"
               ) -> tuple[mujoco.MjModel, mujoco.MjData, HandIndex]:
     """The hand alone (its object far away, so nothing touches), palm at (1, 1, 1) and
     unrotated, in the pre-grasp posture of `grasp_type`, after a forward pass: for reading the
     hand's own geometry (grip profile, outline) from the model."""
     cfg = HandConfig(cone="elliptic", impratio=1.0, friction=1.0, priority=0, timestep=timestep,
-                     gravcomp=True, weld_solref=(0.02, 1.0))  # no contacts: only kinematics
+                     gravcomp=True, weld_solref=(0.02, 1.0), servos=servos)  # no contacts
     far = PrimitiveObject("far", "sphere", (0.01, 0.01, 0.01), 0.01, 1.0)
     m = compile_hand_scene(far, cfg)
     d = mujoco.MjData(m)
@@ -286,11 +293,12 @@ def free_hand(grasp_type: int, timestep: float = 0.002
     return m, d, ix
 
 
-def free_hand_tips(grasp_type: int, timestep: float, duration: float, every: int = 5
-                   ) -> tuple[np.ndarray, np.ndarray]:
+def free_hand_tips(grasp_type: int, timestep: float, duration: float, servos: str = "model",
+                   every: int = 5) -> tuple[np.ndarray, np.ndarray]:
     """Thumb tip and mean finger tip (palm frame) over time while a precision posture closes
-    in free space: the hand's real grip geometry, read from the model rather than guessed."""
-    m, d, ix = free_hand(grasp_type, timestep)
+    in free space under `servos`: the hand's real grip geometry, read from the model rather
+    than guessed."""
+    m, d, ix = free_hand(grasp_type, timestep, servos)
     d.ctrl[:] = postures(grasp_type)[1]
     thumb, fingers = [], []
     for _ in range(int(duration / timestep) // every):

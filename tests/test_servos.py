@@ -1,0 +1,76 @@
+"""The hand's joint servos (`hand.servos`): the model's position servos and Shadow Robot's
+simulated PID controllers (graspwgan.sim.servos)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import mujoco
+import numpy as np
+import pytest
+
+from graspwgan.core.errors import ConfigError
+from graspwgan.core.params import HandConfig, Params
+from graspwgan.scene.spec import PrimitiveObject
+from graspwgan.sim.hand import HandIndex, compile_hand_scene, mount_pose_for_palm
+from graspwgan.sim.servos import SHADOW_PID
+from tests.conftest import PARAMS
+
+FAR = PrimitiveObject("far", "sphere", (0.01, 0.01, 0.01), 0.01, 1.0)
+
+
+def hand(servos: str) -> HandConfig:
+    return dataclasses.replace(Params.load(PARAMS).hand, servos=servos)
+
+
+def test_shadow_servos_replace_every_servo_keeping_names_order_and_ranges():
+    model, shadow = (compile_hand_scene(FAR, hand(s)) for s in ("model", "shadow"))
+    names = [model.actuator(i).name for i in range(model.nu)]
+    assert names == [shadow.actuator(i).name for i in range(shadow.nu)]
+    assert (model.actuator_plugin == -1).all() and (shadow.actuator_plugin >= 0).all()
+    np.testing.assert_array_equal(model.actuator_ctrlrange, shadow.actuator_ctrlrange)
+    np.testing.assert_array_equal(model.actuator_trnid, shadow.actuator_trnid)
+    limits = [SHADOW_PID[n.split(":A_")[1]].limit for n in names]
+    np.testing.assert_allclose(shadow.actuator_forcerange[:, 1], limits)
+
+
+def loaded_joint_error(servos: str, load: float, seconds: float) -> float:
+    """How far the first finger's knuckle (the model's FFJ2) stands from its 0.8 rad target
+    after `seconds` against a constant `load` (N·m), the hand alone in the air."""
+    m = compile_hand_scene(FAR, hand(servos))
+    d = mujoco.MjData(m)
+    ix = HandIndex.of(m)
+    pos, quat = mount_pose_for_palm(ix, np.array([1.0, 1.0, 1.0]), np.array([1.0, 0, 0, 0]))
+    d.qpos[ix.hand_qpos:ix.hand_qpos + 7] = [*pos, *quat]
+    d.mocap_pos[ix.mocap_id], d.mocap_quat[ix.mocap_id] = pos, quat
+    joint = m.joint("robot0:FFJ2")
+    d.ctrl[m.actuator("robot0:A_FFJ2").id] = d.qpos[joint.qposadr[0]] = 0.8
+    d.qfrc_applied[joint.dofadr[0]] = -load
+    for _ in range(int(seconds / m.opt.timestep)):
+        mujoco.mj_step(m, d)
+    return abs(0.8 - float(d.qpos[joint.qposadr[0]]))
+
+
+def test_integral_term_brings_a_loaded_finger_back_to_its_target():
+    """kp = 1 N·m/rad gives way by load / kp for good; Shadow's integral term (bounded at
+    0.2 N·m on this joint) winds up against a 0.15 N·m load until the joint is back."""
+    assert loaded_joint_error("model", 0.15, 15.0) == pytest.approx(0.15, abs=0.02)
+    assert loaded_joint_error("shadow", 0.15, 15.0) < 0.02
+    # past the integral bound the rest of the load is kp's again: (0.4 - 0.2) / 1
+    assert loaded_joint_error("shadow", 0.4, 15.0) == pytest.approx(0.2, abs=0.03)
+
+
+def test_unknown_servos_value_is_a_one_line_error(tmp_path):
+    text = PARAMS.read_text().replace("  servos: model", "  servos: stiff", 1)
+    (tmp_path / "params.yaml").write_text(text)
+    with pytest.raises(ConfigError, match="servos") as err:
+        Params.load(tmp_path / "params.yaml")
+    assert "\n" not in str(err.value)
+
+
+def test_planner_profile_servos_must_be_the_hands(tmp_path):
+    text = PARAMS.read_text().replace("  servos: model", "  servos: shadow", 1)
+    (tmp_path / "params.yaml").write_text(text)
+    with pytest.raises(ConfigError, match=r"planner.profile_servos \(model\) must equal "
+                                          r"hand.servos \(shadow\)"):
+        Params.load(tmp_path / "params.yaml")
