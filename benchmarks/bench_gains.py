@@ -2,9 +2,10 @@
 
 The hand model's finger servos are kp = 1 N·m/rad with ±0.72-0.9 N·m (gymnasium-robotics and
 MuJoCo Menagerie alike); Shadow's own robot description (sr_description) limits the finger
-flexion joints to 2 N·m. No reference gives the real hand's position gain, so this is a
-sensitivity figure, not a setting: for each (kp, torque limit) the planner's best grasp of every
-grasp type on `--objects` seeded test primitives is simulated under both protocols. The gains
+flexion joints to 2 N·m. Shadow's own simulated controllers (`--shadow`) are the reference
+for the gains; the other variants are sensitivity figures, not settings: for each (kp,
+torque limit) the planner's best grasp of every grasp type on `--objects` seeded test
+primitives is simulated under both protocols. The gains
 are changed in this process only (one worker), on every finger and thumb actuator.
 
 `--thumb` changes the thumb's servos only (kp 2 and 3, every thumb joint at ±3 N·m: the limit

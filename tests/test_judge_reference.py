@@ -13,7 +13,9 @@ docs/simulation.md): 0 of 103 must-fail grasps succeed; the precision grasps on 
 small objects (4 cm box, 4 cm cylinder, 5 cm sphere) all hold; on all six objects 16 of 20
 good grasps hold (13 of 17 precision, all 3 side power wraps): the larger objects' pinches sag
 more than 2 cm in the compliant fingers (kp = 1 N·m/rad, the model's own), the open point of
-the firm-grasp judge issue (goal: >= 90 % of good grasps).
+the firm-grasp judge issue (goal: >= 90 % of good grasps). Under Shadow Robot's simulated PID
+controllers (`hand.servos: shadow`, the planner placing its grasps for their grip) 20 of 20
+good grasps hold and 0 of 103 must-fail grasps succeed.
 """
 
 from __future__ import annotations
