@@ -5,8 +5,8 @@ MuJoCo Menagerie alike); Shadow's own robot description (sr_description) limits 
 flexion joints to 2 N·m. Shadow's own simulated controllers (`--shadow`) are the reference
 for the gains; the other variants are sensitivity figures, not settings: for each (kp,
 torque limit) the planner's best grasp of every grasp type on `--objects` seeded test
-primitives is simulated under both protocols. The gains
-are changed in this process only (one worker), on every finger and thumb actuator.
+primitives is simulated under both protocols. The gains are changed in this process only (one
+worker), on every finger and thumb actuator.
 
 `--thumb` changes the thumb's servos only (kp 2 and 3, every thumb joint at ±3 N·m: the limit
 sr_description gives the thumb's proximal joint), the fingers keep the model's.
@@ -131,6 +131,14 @@ def reference_set(servos: str = "model") -> str:
             f"grasps hold, {bad} of {len(judged['bad'])} must-fail succeed; failing good: {good}")
 
 
+def print_records(title: str, rec: pd.DataFrame) -> None:
+    """One variant's totals under both protocols, then its success by grasp type."""
+    print(f"== {title}: {len(rec)} trials, success {100 * rec.success.mean():.1f}%, with pushes "
+          f"{100 * rec.disturb_success.mean():.1f}%")
+    print(rec.groupby("kind")[["success", "disturb_success"]].mean().mul(100).round(1)
+          .to_string())
+
+
 def compare_servos(params: Params, test: list, reference: bool) -> None:
     """The model's position servos against Shadow's simulated PID controllers, both as
     `hand.servos` selects them (no patching: any worker count), the planner placing its
@@ -139,10 +147,7 @@ def compare_servos(params: Params, test: list, reference: bool) -> None:
         with_servos = params.with_servos(servos)
         table = best_of_each_type(with_servos, test)
         rec = simulate_table(table, test, with_servos.simulation, with_servos.hand)
-        print(f"== servos {servos}: {len(rec)} trials, success {100 * rec.success.mean():.1f}%, "
-              f"with pushes {100 * rec.disturb_success.mean():.1f}%")
-        by_type = rec.groupby("kind")[["success", "disturb_success"]].mean().mul(100).round(1)
-        print(by_type.to_string())
+        print_records(f"servos {servos}", rec)
         print(rec.groupby("kind")["reason"].value_counts().unstack(fill_value=0).to_string())
         if reference:
             print(reference_set(servos))
@@ -163,15 +168,11 @@ def main(objects: int = 60, ramp: float = 0.0, thumb: bool = False,
         use_gains(kp, limit, thumb_only=thumb)
         use_ramp(seconds)
         rec = simulate_table(table, test, sim, params.hand)
-        by_type = rec.groupby("kind")[["success", "disturb_success"]].mean().mul(100).round(1)
         servos = "thumb" if thumb else "fingers and thumb"
         bound = ("model" if limit is None else limit if limit == SPEC
                  else f"±{limit} N·m")
-        print(f"== {servos}: kp {kp} N·m/rad, limit {bound}, "
-              f"close {'at once' if seconds == 0 else f'ramped over {seconds} s'}: "
-              f"{len(rec)} trials, success {100 * rec.success.mean():.1f}%, with pushes "
-              f"{100 * rec.disturb_success.mean():.1f}%")
-        print(by_type.to_string())
+        print_records(f"{servos}: kp {kp} N·m/rad, limit {bound}, close "
+                      f"{'at once' if seconds == 0 else f'ramped over {seconds} s'}", rec)
         if reference:
             print(reference_set())
 

@@ -12,7 +12,7 @@ import pytest
 from graspwgan.core.errors import ConfigError
 from graspwgan.core.params import HandConfig, Params
 from graspwgan.scene.spec import PrimitiveObject
-from graspwgan.sim.hand import HandIndex, compile_hand_scene, mount_pose_for_palm
+from graspwgan.sim.hand import compile_hand_scene, free_hand
 from graspwgan.sim.servos import SHADOW_PID
 from tests.conftest import PARAMS
 
@@ -37,17 +37,11 @@ def test_shadow_servos_replace_every_servo_keeping_names_order_and_ranges():
 def loaded_joint_error(servos: str, load: float, seconds: float) -> float:
     """How far the first finger's knuckle (the model's FFJ2) stands from its 0.8 rad target
     after `seconds` against a constant `load` (N·m), the hand alone in the air."""
-    m = compile_hand_scene(FAR, hand(servos))
-    d = mujoco.MjData(m)
-    ix = HandIndex.of(m)
-    pos, quat = mount_pose_for_palm(ix, np.array([1.0, 1.0, 1.0]), np.array([1.0, 0, 0, 0]))
-    d.qpos[ix.hand_qpos:ix.hand_qpos + 7] = [*pos, *quat]
-    d.mocap_pos[ix.mocap_id], d.mocap_quat[ix.mocap_id] = pos, quat
+    m, d, _ = free_hand(0, servos=servos)
     joint = m.joint("robot0:FFJ2")
     d.ctrl[m.actuator("robot0:A_FFJ2").id] = d.qpos[joint.qposadr[0]] = 0.8
     d.qfrc_applied[joint.dofadr[0]] = -load
-    for _ in range(int(seconds / m.opt.timestep)):
-        mujoco.mj_step(m, d)
+    mujoco.mj_step(m, d, nstep=int(seconds / m.opt.timestep))
     return abs(0.8 - float(d.qpos[joint.qposadr[0]]))
 
 
