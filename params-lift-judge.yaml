@@ -5,6 +5,7 @@
 hand:
   friction: 1.0        # hand geoms' own value; with priority 0 MuJoCo takes the larger of two
   priority: 0
+  servos: model        # the hand model's position servos, as then (params-model-servos.yaml)
 simulation:
   judge: lift
   approach_distance: 0.0   # hand placed at the grasp pose
@@ -20,6 +21,9 @@ planner:               # the planner of that time: top and side power wraps plac
   width_max: [0.06, 0.08, 0.09, 0.12]
   width_pref: [0.03, 0.05, 0.07, 0.08]
   type_prior: [0.1, 0.3, 0.2, -0.3]
+  profile_servos: model
+gpd:
+  profile_servos: model
 prep_primitives:
   density: 400.0
 prep_ycb:

@@ -22,8 +22,9 @@ hand:                  # contact/solver settings of the hand scene (graspwgan.si
   timestep: 0.002      # s; 0.001 gave no better grasps
   gravcomp: true       # gravity compensation on every hand body (a mounted arm carries the hand)
   weld_solref: [0.02, 1.0]  # time constant (s), damping ratio of the mocap weld on the hand base
-  servos: model        # joint servos: model (the hand model's position servos, kp 1 N·m/rad) or shadow
-                       # (Shadow Robot's simulated PID controllers, sr_description; docs/simulation.md)
+  servos: shadow       # joint servos: shadow (Shadow Robot's simulated PID controllers, sr_description;
+                       # docs/simulation.md) or model (the hand model's position servos, kp 1 N·m/rad:
+                       # the earlier judge, params-model-servos.yaml)
 
 simulation:            # grasp trial protocol and judge (graspwgan.sim.trial), evaluation engine
   judge: firm          # firm: the object follows the palm and is held from opposing sides;
@@ -90,7 +91,7 @@ planner:               # hand-engineered planner (graspwgan.baselines.planner); 
   pinch_pad: 0.012               # tip aperture at contact = object width + this (pad thickness)
   profile_timestep: 0.002        # s; free-space closing run that measures the grip geometry
   profile_time: 0.6              # s of that run
-  profile_servos: model          # the servos of that run: hand.servos (a check holds them equal)
+  profile_servos: shadow         # the servos of that run: hand.servos (a check holds them equal)
   precision_depth: 0.02          # pinch point below the object's top ...
   precision_depth_fraction: 0.5  # ... but at most this fraction of its height
   palm_gap: 0.012                # min palm-to-top gap for precision grasps
@@ -154,7 +155,7 @@ gpd:                   # GPD-style candidate sampler (graspwgan.baselines.gpd), 
   shadow_table_clearance: 0.0  # m; lowest pre-grasp Shadow hand point allowed (geom boxes)
   profile_timestep: 0.002  # as planner.profile_timestep
   profile_time: 0.6        # as planner.profile_time
-  profile_servos: model    # as planner.profile_servos
+  profile_servos: shadow   # as planner.profile_servos
 
 # One section per stage, in pipeline order, named after the stage
 # (`augment.<dataset>` for the stage augment@<dataset>).

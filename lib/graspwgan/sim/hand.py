@@ -288,7 +288,7 @@ def free_hand(grasp_type: int, timestep: float = 0.002, servos: str = "model"
     pos, quat = mount_pose_for_palm(ix, np.array([1.0, 1.0, 1.0]), np.array([1.0, 0, 0, 0]))
     d.qpos[ix.hand_qpos:ix.hand_qpos + 7] = [*pos, *quat]
     d.mocap_pos[ix.mocap_id], d.mocap_quat[ix.mocap_id] = pos, quat
-    set_posture_qpos(m, d, postures(grasp_type)[0])
+    set_posture_qpos(m, d, postures(grasp_type, servos)[0])
     mujoco.mj_forward(m, d)
     return m, d, ix
 
@@ -299,7 +299,7 @@ def free_hand_tips(grasp_type: int, timestep: float, duration: float, servos: st
     in free space under `servos`: the hand's real grip geometry, read from the model rather
     than guessed."""
     m, d, ix = free_hand(grasp_type, timestep, servos)
-    d.ctrl[:] = postures(grasp_type)[1]
+    d.ctrl[:] = postures(grasp_type, servos)[1]
     thumb, fingers = [], []
     for _ in range(int(duration / timestep) // every):
         thumb.append(_tip_in_palm(d, ix, "th"))

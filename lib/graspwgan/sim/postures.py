@@ -19,6 +19,14 @@ follows J1 through a tendon coupling):
   rotated (THJ4 = 0.3, not DESIGN.md's 1.0): opposed from the start it hangs ~3 cm below the
   palm and collides with flat tops (measured: start_collision on every box/cylinder top grasp).
 
+Under Shadow's own joint controllers (`hand.servos: shadow`) the thumb flexes (THJ2, P 1.5
+N·m/rad) ahead of its rotation (THJ4, P 1.0), so from the two-finger pre-grasp above it swings
+in low and meets the end of a narrow box before the first finger arrives: 2 of 54 planner box
+pinches lifted on 1,200 training primitives. That pre-grasp therefore starts the thumb rotated
+to THJ4 = 0.5: box pinches 48 of 54, cylinder pinches 64 of 64 (0.45: boxes 38 of 54; 0.53:
+cylinders 50 of 64; docs/simulation.md). The other types and the model's servos keep the
+postures above.
+
 Postures from the feasibility study in ../shared/DESIGN.md (measured on Menagerie's hand and
 mapped to gymnasium-robotics names: each joint index one lower, THJ1/THJ0 signs flipped), then
 tuned against this simulator (see the planner's tuning notes).
@@ -75,8 +83,16 @@ POSTURES: dict[str, tuple[np.ndarray, np.ndarray]] = {
 }
 assert tuple(POSTURES) == GRASP_TYPES
 
+# Pre-grasp targets that differ under Shadow's controllers (see the module docstring).
+SHADOW_PRE_GRASP: dict[str, dict[str, float]] = {"two_finger_precision": {"THJ4": 0.5}}
 
-def postures(grasp_type: int) -> tuple[np.ndarray, np.ndarray]:
-    """(pre-grasp, grasp) actuator targets for grasp type index `grasp_type`."""
-    pre, grasp = POSTURES[GRASP_TYPES[grasp_type]]
-    return pre.copy(), grasp.copy()
+
+def postures(grasp_type: int, servos: str = "model") -> tuple[np.ndarray, np.ndarray]:
+    """(pre-grasp, grasp) actuator targets for grasp type index `grasp_type`, closed by
+    `servos` (graspwgan.sim.servos)."""
+    name = GRASP_TYPES[grasp_type]
+    pre, grasp = POSTURES[name][0].copy(), POSTURES[name][1].copy()
+    if servos == "shadow":
+        for actuator, value in SHADOW_PRE_GRASP.get(name, {}).items():
+            pre[ACTUATORS.index(actuator)] = value
+    return pre, grasp

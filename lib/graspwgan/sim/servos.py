@@ -24,6 +24,7 @@ import re
 from dataclasses import dataclass
 
 import mujoco
+import numpy as np
 
 PID_SUFFIX = "__pid"  # the plugin actuators' names until the model's servos they replace are gone
 
@@ -56,6 +57,12 @@ SHADOW_PID: dict[str, Pid] = {
     **{f"{f}J1": _J0 for f in ("FF", "MF", "RF", "LF")},
 }
 SERVOS = ("model", "shadow")
+
+
+def servos_of(model: mujoco.MjModel) -> str:
+    """Which of SERVOS drive `model`'s hand: its actuators are Shadow's PID plugins or not (a
+    trial reads it from the compiled model, so it needs no params of its own)."""
+    return SERVOS[1] if bool(np.any(model.actuator_plugin >= 0)) else SERVOS[0]
 
 
 def _joint(actuator_name: str) -> str:

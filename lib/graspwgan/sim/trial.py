@@ -65,6 +65,7 @@ from graspwgan.sim.hand import (
     set_posture_qpos,
 )
 from graspwgan.sim.postures import postures
+from graspwgan.sim.servos import servos_of
 
 REASONS = ("start_collision", "approach_collision", "not_lifted", "dropped", "slipped",
            "not_opposed", "unstable", "invalid_grasp", "worker_died")
@@ -175,7 +176,7 @@ class Trial:
         self.m, self.cfg = model, cfg
         self.d = mujoco.MjData(model)
         self.ix, self.is_hand, self.is_object, self.solid_hand_geoms = model_index(model)
-        self.pre, self.closed = postures(int(grasp_type_index(grasp)))
+        self.pre, self.closed = postures(int(grasp_type_index(grasp)), servos_of(model))
         self.mount_pos, self.mount_quat = mount_pose_for_palm(self.ix, grasp[POS], grasp[QUAT])
         back = quat_to_mat(grasp[QUAT]) @ np.array([0.0, cfg.approach_distance, 0.0])
         self.start_pos = self.mount_pos + back

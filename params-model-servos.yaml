@@ -1,0 +1,11 @@
+# The hand model's own position servos (kp 1 N·m/rad, no integral term) in place of Shadow
+# Robot's simulated joint controllers: overrides on top of params.yaml that reproduce the
+# reports of before the default moved to Shadow's controllers (graspwgan.sim.servos,
+# docs/simulation.md "Finger gains").
+# Run it as an experiment: eval "dvc exp run -n model-servos $(graspwgan exp-args params-model-servos.yaml)".
+hand:
+  servos: model
+planner:
+  profile_servos: model    # the planner's grip profiles closed under the same servos
+gpd:
+  profile_servos: model
