@@ -29,3 +29,9 @@ prep_primitives:
 prep_ycb:
   masses: density
   density: 400.0
+model:
+  grasp_points:          # as then: where the planner's grasps closed under the model's servos
+    - [0.041, -0.072, 0.117]
+    - [0.039, -0.077, 0.123]
+    - [0.034, -0.081, 0.127]
+    - [-0.040, -0.047, 0.060]

@@ -9,3 +9,9 @@ planner:
   profile_servos: model    # the planner's grip profiles closed under the same servos
 gpd:
   profile_servos: model
+model:
+  grasp_points:            # where the planner's grasps close under these servos (params.yaml)
+    - [0.041, -0.072, 0.117]
+    - [0.039, -0.077, 0.123]
+    - [0.034, -0.081, 0.127]
+    - [-0.040, -0.047, 0.060]

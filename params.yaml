@@ -78,9 +78,11 @@ model:                 # generator and critic (graspwgan.gan.networks), after th
                        # least-squares point that the planner's labels of its type put on the
                        # object's axis (precision types: palm y is along the approach, so it is
                        # the tips' midpoint at a 6 cm grip instead); tests/test_wgan.py checks.
-    - [0.041, -0.072, 0.117]  # two_finger_precision
-    - [0.039, -0.077, 0.123]  # three_finger_precision
-    - [0.034, -0.081, 0.127]  # all_finger_precision
+                       # They follow the servos' grip (those of the model's servos:
+                       # params-model-servos.yaml).
+    - [0.037, -0.071, 0.117]  # two_finger_precision
+    - [0.034, -0.084, 0.114]  # three_finger_precision
+    - [0.033, -0.087, 0.124]  # all_finger_precision
     - [-0.040, -0.047, 0.060]  # power (side wraps: the object axis, palm x up)
   frame_table_margin: 0.004  # m; train.<dataset>.frame footprint: points below this are the table
   position_center: [0.0, 0.0, 0.08]  # m; network position = (grasp point - center) / half_extent

@@ -161,6 +161,8 @@ def main(objects: int = 60, ramp: float = 0.0, thumb: bool = False,
     test = seeded_test_primitives(params, objects)
     if shadow:
         return compare_servos(params, test, reference)
+    params = params.with_servos("model")  # the variants change the model's position servos
+    sim = dataclasses.replace(params.simulation, workers=1)
     table = best_of_each_type(params, test)
     variants = (THUMB_VARIANTS if thumb else DEXGRASPBENCH_VARIANTS if dexgraspbench
                 else SPEC_VARIANTS if spec_limits else VARIANTS)
@@ -174,7 +176,7 @@ def main(objects: int = 60, ramp: float = 0.0, thumb: bool = False,
         print_records(f"{servos}: kp {kp} N·m/rad, limit {bound}, close "
                       f"{'at once' if seconds == 0 else f'ramped over {seconds} s'}", rec)
         if reference:
-            print(reference_set())
+            print(reference_set("model"))
 
 
 if __name__ == "__main__":

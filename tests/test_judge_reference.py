@@ -9,13 +9,12 @@ on air 12 cm to the side, the palm turned away (the back of the hand to the obje
 opens. A judge that passes a must-fail grasp is wrong, whatever its success rate.
 
 Measured with the firm judge and the params physics (this file's tests; the figures are in
-docs/simulation.md): 0 of 103 must-fail grasps succeed; the precision grasps on the three
-small objects (4 cm box, 4 cm cylinder, 5 cm sphere) all hold; on all six objects 16 of 20
-good grasps hold (13 of 17 precision, all 3 side power wraps): the larger objects' pinches sag
-more than 2 cm in the compliant fingers (kp = 1 N·m/rad, the model's own), the open point of
-the firm-grasp judge issue (goal: >= 90 % of good grasps). Under Shadow Robot's simulated PID
-controllers (`hand.servos: shadow`, the planner placing its grasps for their grip) 20 of 20
-good grasps hold and 0 of 103 must-fail grasps succeed.
+docs/simulation.md), under Shadow Robot's simulated PID controllers (`hand.servos: shadow`, the
+default; the planner placing its grasps for their grip): 0 of 103 must-fail grasps succeed, the
+precision grasps on the three small objects (4 cm box, 4 cm cylinder, 5 cm sphere) all hold, and
+19 of 20 good grasps hold (the two-finger pinch on the 6 cm cylinder slips). Under the hand
+model's own servos (kp = 1 N·m/rad, `params-model-servos.yaml`) 16 of 20 hold: the larger
+objects' pinches sag more than 2 cm in the compliant fingers; still no must-fail grasp succeeds.
 """
 
 from __future__ import annotations
@@ -94,12 +93,12 @@ def judge(servos: str) -> dict[str, list[tuple[str, str, bool, str]]]:
 
 @pytest.fixture(scope="module")
 def judged() -> dict[str, list[tuple[str, str, bool, str]]]:
-    return judge("model")
+    return judge(Params.load(PARAMS).hand.servos)
 
 
 @pytest.fixture(scope="module")
-def judged_shadow() -> dict[str, list[tuple[str, str, bool, str]]]:
-    return judge("shadow")
+def judged_model() -> dict[str, list[tuple[str, str, bool, str]]]:
+    return judge("model")
 
 
 def test_no_must_fail_grasp_succeeds(judged):
@@ -113,20 +112,22 @@ def test_precision_grasps_on_small_objects_hold(judged):
     assert [x for x in small if not x[2]] == []
 
 
+def test_good_reference_grasps_hold(judged):
+    """Shadow's own PID controllers (graspwgan.sim.servos): the integral term winds up against
+    the load, so the larger objects' pinches do not sag out of the 2 cm bound."""
+    good = judged["good"]
+    assert sum(s for _, _, s, _ in good) >= 0.9 * len(good), [g for g in good if not g[2]]
+
+
+def test_model_servos_pass_no_must_fail_grasp(judged_model):
+    assert [(o, k, r) for o, k, s, r in judged_model["bad"] if s] == []
+
+
 @pytest.mark.xfail(strict=True, reason="the model's servos: 16 of 20 good grasps hold "
                                         "(compliant fingers: pinches on the 6-7 cm objects "
                                         "sag more than 2 cm); goal >= 90 %")
-def test_good_reference_grasps_hold(judged):
-    assert sum(s for _, _, s, _ in judged["good"]) >= 0.9 * len(judged["good"])
-
-
-def test_shadow_servos_hold_the_good_grasps_and_no_must_fail_one(judged_shadow):
-    """Shadow's own PID controllers (graspwgan.sim.servos): the integral term winds up against
-    the load, so the larger objects' pinches do not sag out of the 2 cm bound (measured: 20 of
-    20 good grasps hold, 0 of 103 must-fail succeed)."""
-    good = judged_shadow["good"]
-    assert sum(s for _, _, s, _ in good) >= 0.9 * len(good), [g for g in good if not g[2]]
-    assert [(o, k, r) for o, k, s, r in judged_shadow["bad"] if s] == []
+def test_model_servos_hold_the_good_reference_grasps(judged_model):
+    assert sum(s for _, _, s, _ in judged_model["good"]) >= 0.9 * len(judged_model["good"])
 
 
 def test_side_power_wraps_hold_bottles_under_both_protocols():

@@ -4,6 +4,7 @@ simulated PID controllers (graspwgan.sim.servos)."""
 from __future__ import annotations
 
 import dataclasses
+import re
 
 import mujoco
 import numpy as np
@@ -13,7 +14,8 @@ from graspwgan.core.errors import ConfigError
 from graspwgan.core.params import HandConfig, Params
 from graspwgan.scene.spec import PrimitiveObject
 from graspwgan.sim.hand import compile_hand_scene, free_hand
-from graspwgan.sim.servos import SHADOW_PID
+from graspwgan.sim.postures import ACTUATORS, postures
+from graspwgan.sim.servos import SHADOW_PID, servos_of
 from tests.conftest import PARAMS
 
 FAR = PrimitiveObject("far", "sphere", (0.01, 0.01, 0.01), 0.01, 1.0)
@@ -32,6 +34,18 @@ def test_shadow_servos_replace_every_servo_keeping_names_order_and_ranges():
     np.testing.assert_array_equal(model.actuator_trnid, shadow.actuator_trnid)
     limits = [SHADOW_PID[n.split(":A_")[1]].limit for n in names]
     np.testing.assert_allclose(shadow.actuator_forcerange[:, 1], limits)
+    assert (servos_of(model), servos_of(shadow)) == ("model", "shadow")
+
+
+def test_shadow_two_finger_pre_grasp_starts_the_thumb_rotated_and_nothing_else_differs():
+    """Under Shadow's controllers the two-finger pinch starts with THJ4 at 0.5 (its thumb
+    flexes ahead of its rotation, graspwgan.sim.postures); every other target is the model's."""
+    for t in range(4):
+        (pre_m, grip_m), (pre_s, grip_s) = postures(t, "model"), postures(t, "shadow")
+        np.testing.assert_array_equal(grip_m, grip_s)
+        changed = [ACTUATORS[i] for i in np.flatnonzero(pre_m != pre_s)]
+        assert changed == (["THJ4"] if t == 0 else [])
+    assert postures(0, "shadow")[0][ACTUATORS.index("THJ4")] == 0.5
 
 
 def loaded_joint_error(servos: str, load: float, seconds: float) -> float:
@@ -55,7 +69,7 @@ def test_integral_term_brings_a_loaded_finger_back_to_its_target():
 
 
 def test_unknown_servos_value_is_a_one_line_error(tmp_path):
-    text = PARAMS.read_text().replace("  servos: model", "  servos: stiff", 1)
+    text = re.sub(r"(?m)^  servos: \w+", "  servos: stiff", PARAMS.read_text(), count=1)
     (tmp_path / "params.yaml").write_text(text)
     with pytest.raises(ConfigError, match="servos") as err:
         Params.load(tmp_path / "params.yaml")
@@ -63,8 +77,8 @@ def test_unknown_servos_value_is_a_one_line_error(tmp_path):
 
 
 def test_planner_profile_servos_must_be_the_hands(tmp_path):
-    text = PARAMS.read_text().replace("  servos: model", "  servos: shadow", 1)
+    text = re.sub(r"(?m)^  servos: \w+", "  servos: model", PARAMS.read_text(), count=1)
     (tmp_path / "params.yaml").write_text(text)
-    with pytest.raises(ConfigError, match=r"planner.profile_servos \(model\) must equal "
-                                          r"hand.servos \(shadow\)"):
+    with pytest.raises(ConfigError, match=r"planner.profile_servos \(shadow\) must equal "
+                                          r"hand.servos \(model\)"):
         Params.load(tmp_path / "params.yaml")

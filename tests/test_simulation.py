@@ -136,7 +136,8 @@ def test_hand_friction_is_the_friction_of_hand_contacts(cfgs, box_grasp):
 def test_lift_judge_profile_is_the_earlier_judge(tmp_path):
     """params-lift-judge.yaml restores the earlier protocol: placed hand, linear lift, 0.4 s
     hold, lenient success, no pushes; a lagging grasp that the firm judge calls `slipped`
-    succeeds there."""
+    succeeds there. (The firm side runs with the profile's servos too, so only the judge and
+    the physics differ: under Shadow's controllers that grasp holds firmly.)"""
     from graspwgan.core.config import read_yaml
     from graspwgan.core.params import Params
     from graspwgan.core.profiles import write_profile
@@ -147,10 +148,11 @@ def test_lift_judge_profile_is_the_earlier_judge(tmp_path):
     old = Params.load(merged)
     assert (old.simulation.judge, old.simulation.approach_distance, old.simulation.motion,
             old.simulation.disturbance, old.hand.priority) == ("lift", 0.0, "linear", False, 0)
+    assert old.hand.servos == old.planner.profile_servos == "model"
     heavy = PrimitiveObject("c6", "cylinder", (0.06, 0.06, 0.12),
                             600 * np.pi * 0.03**2 * 0.12, 1.0)
     grasp = plan_grasps(heavy, old.planner, 1)[0]
-    firm = Params.load(PARAMS)
+    firm = Params.load(PARAMS).with_servos(old.hand.servos)
     now = run_trial(heavy, grasp, firm.hand, firm.simulation)
     before = run_trial(heavy, grasp, old.hand, old.simulation)
     assert (now.success, now.reason) == (False, "slipped")

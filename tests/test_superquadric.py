@@ -69,3 +69,24 @@ def test_shape_the_planner_cannot_grasp_is_an_invalid_trial(camera, fit_cfg):
     outcome = run_trial(obj, baseline, load_section(PARAMS, "hand", HandConfig),
                         load_section(PARAMS, "simulation", SimulationConfig))
     assert outcome.reason == "invalid_grasp"
+
+
+def test_planning_and_fitting_give_the_same_rows_on_two_workers(camera, fit_cfg):
+    """Table 1's planning and fitting run on the simulation workers: each object's grasps
+    depend on that object alone, so two processes give the rows of one, in the same order."""
+    from graspwgan.core.params import PlannerConfig
+    from graspwgan.reports.table1 import method_grasps
+
+    objs = [PrimitiveObject("b", "box", (0.05, 0.07, 0.09), 0.19, 1.0),
+            PrimitiveObject("c", "cylinder", (0.06, 0.06, 0.1), 0.17, 1.0),
+            PrimitiveObject("s", "sphere", (0.06, 0.06, 0.06), 0.07, 1.0)]
+    yaws = np.array([0.3, 1.1, 2.0])
+    depth = np.stack([render_depth(o, camera, y) for o, y in zip(objs, yaws, strict=True)])
+    planner = load_section(PARAMS, "planner", PlannerConfig)
+    gan = {"gan": np.full((3, 11), np.nan)}
+    one, two = (method_grasps(objs, yaws, depth, gan, camera, fit_cfg, planner, False, w)
+                for w in (1, 2))
+    assert list(one["object_id"]) == ["b"] * 3 + ["c"] * 3 + ["s"] * 3
+    np.testing.assert_array_equal(np.stack(one["grasp"]), np.stack(two["grasp"]))
+    assert list(one["estimated_shape"]) == list(two["estimated_shape"])
+    assert not np.isnan(np.stack(one[one["method"] == "baseline"]["grasp"])).any()

@@ -23,6 +23,7 @@ from graspwgan.baselines.fitted_planner import fitted_plans
 from graspwgan.baselines.planner import candidate_grasps
 from graspwgan.core.grasp import GRASP_DIM, GRASP_TYPES, grasp_type_index, rotate_grasps_about_z
 from graspwgan.core.params import CameraConfig, FitConfig, Params
+from graspwgan.core.pool import map_in_processes
 from graspwgan.core.progress import track
 from graspwgan.core.rotations import quat_to_mat
 from graspwgan.gan.sampling import critic_scores, sample_grasps, types_to_one_hot
@@ -68,17 +69,30 @@ def fitted_grasp(depth: np.ndarray, obj: PrimitiveObject, cam: CameraConfig, fit
     return (grasps[0] if len(grasps) else np.full(GRASP_DIM, np.nan)), shape
 
 
+def plan_and_fit(job: tuple) -> tuple[np.ndarray, np.ndarray, str]:
+    """(planner's grasp turned by the object's yaw, planner's grasp on the fitted superquadric,
+    fitted shape) of one (object, yaw, depth image, camera, fitting, planner) job: module level
+    so that worker processes can run it."""
+    obj, yaw, depth, cam, fit_cfg, planner_cfg = job
+    base = rotate_grasps_about_z(planner_top_grasp(obj, planner_cfg), float(yaw))[0]
+    fit, fitted_shape = fitted_grasp(depth, obj, cam, fit_cfg, planner_cfg)
+    return base, fit, fitted_shape
+
+
 def method_grasps(objects: list[PrimitiveObject], yaws: np.ndarray, images: np.ndarray,
                   learned: dict[str, np.ndarray], cam: CameraConfig, fit_cfg: FitConfig,
-                  planner_cfg, progress: bool = True) -> pd.DataFrame:
+                  planner_cfg, progress: bool = True, workers: int = 1) -> pd.DataFrame:
     """One row per (object, method): the grasp to simulate and what produced it; `learned`:
-    each learned method's grasp per object, (N, 11)."""
+    each learned method's grasp per object, (N, 11). Planning and fitting run on `workers`
+    processes (each object's result depends on that object alone: the same rows for any
+    count)."""
+    jobs = [(o, y, d, cam, fit_cfg, planner_cfg)
+            for o, y, d in zip(objects, yaws, images, strict=True)]
+    plans = map_in_processes(plan_and_fit, jobs, workers)
     rows = []
-    items = zip(objects, yaws, images, strict=True)
-    for k, (obj, yaw, depth) in enumerate(track(items, "plan + fit", total=len(objects),
-                                                enabled=progress)):
-        base = rotate_grasps_about_z(planner_top_grasp(obj, planner_cfg), float(yaw))[0]
-        fit, fitted_shape = fitted_grasp(depth, obj, cam, fit_cfg, planner_cfg)
+    each = zip(objects, yaws, plans, strict=True)
+    for k, (obj, yaw, (base, fit, fitted_shape)) in enumerate(
+            track(each, "plan + fit", total=len(objects), enabled=progress)):
         for method, grasp, shape_est in (("baseline", base, obj.shape),
                                          ("baseline_fitting", fit, fitted_shape),
                                          *((m, g[k], "") for m, g in learned.items())):
@@ -281,7 +295,7 @@ def evaluate_primitives(objects: list[PrimitiveObject], generator, params: Param
     for name, scores in rankings.items():
         learned[RANKED_METHODS[name]] = many[np.arange(len(many)), scores.argmax(axis=1)]
     trials = method_grasps(objects, yaws, images, learned, params.camera, params.fitting,
-                           params.planner, progress)
+                           params.planner, progress, params.simulation.workers)
     records = simulate_table(trials, objects, params.simulation, params.hand, progress)
     div = diversity(many)
     div["samples_per_object"] = cfg.diversity_samples

@@ -22,9 +22,9 @@ follows J1 through a tendon coupling):
 Under Shadow's own joint controllers (`hand.servos: shadow`) the thumb flexes (THJ2, P 1.5
 N·m/rad) ahead of its rotation (THJ4, P 1.0), so from the two-finger pre-grasp above it swings
 in low and meets the end of a narrow box before the first finger arrives: 2 of 54 planner box
-pinches lifted on 1,200 training primitives. That pre-grasp therefore starts the thumb rotated
-to THJ4 = 0.5: box pinches 48 of 54, cylinder pinches 64 of 64 (0.45: boxes 38 of 54; 0.53:
-cylinders 50 of 64; docs/simulation.md). The other types and the model's servos keep the
+pinches lifted on the 1,200 default primitives. That pre-grasp therefore starts the thumb
+rotated to THJ4 = 0.5: box pinches 48 of 54, cylinder pinches 64 of 64 (0.45: boxes 38 of 54;
+0.53: cylinders 50 of 64; docs/simulation.md). The other types and the model's servos keep the
 postures above.
 
 Postures from the feasibility study in ../shared/DESIGN.md (measured on Menagerie's hand and
