@@ -115,16 +115,22 @@ def best_of_each_type(params: Params, objects: list) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def reference_set(servos: str = "model") -> str:
-    """The judge's reference set under the gains in use: good grasps that hold, must-fail
-    grasps that succeed (in this process: the gains are patched here only)."""
+def judge_reference(servos: str) -> dict[str, list[tuple[str, str, bool, str]]]:
+    """The judge's reference set judged under `servos` and whatever is patched in this process
+    (its trials run here, `workers` 1): tests/test_judge_reference.py's good and must-fail rows."""
     import sys
 
     sys.path.insert(0, str(REPO))
     import tests.test_judge_reference as ref
 
     ref.evaluate_trials = lambda *a, **k: evaluate_trials(*a, **{**k, "workers": 1})
-    judged = ref.judge.__wrapped__(servos)
+    return ref.judge.__wrapped__(servos)
+
+
+def reference_set(servos: str = "model") -> str:
+    """The judge's reference set under the gains in use: good grasps that hold, must-fail
+    grasps that succeed (in this process: the gains are patched here only)."""
+    judged = judge_reference(servos)
     good = [(o, k, r) for o, k, s, r in judged["good"] if not s]
     bad = sum(s for *_, s, _ in judged["bad"])
     return (f"reference set: {len(judged['good']) - len(good)} of {len(judged['good'])} good "
@@ -157,12 +163,11 @@ def main(objects: int = 60, ramp: float = 0.0, thumb: bool = False,
          dexgraspbench: bool = False, spec_limits: bool = False, shadow: bool = False,
          reference: bool = False) -> None:
     params = Params.load(REPO / "params.yaml")
-    sim = dataclasses.replace(params.simulation, workers=1)  # the patch lives in this process
     test = seeded_test_primitives(params, objects)
     if shadow:
         return compare_servos(params, test, reference)
     params = params.with_servos("model")  # the variants change the model's position servos
-    sim = dataclasses.replace(params.simulation, workers=1)
+    sim = dataclasses.replace(params.simulation, workers=1)  # the patch lives in this process
     table = best_of_each_type(params, test)
     variants = (THUMB_VARIANTS if thumb else DEXGRASPBENCH_VARIANTS if dexgraspbench
                 else SPEC_VARIANTS if spec_limits else VARIANTS)

@@ -12,7 +12,6 @@ with the default params (Shadow's servos):
 
 from __future__ import annotations
 
-import functools
 import json
 import subprocess
 import sys
@@ -28,16 +27,15 @@ REPO = Path(__file__).resolve().parents[1]
 def measure(thumb: float) -> dict:
     """Two-finger successes by shape and the reference set's good grasps that hold, with the
     two-finger pre-grasp THJ4 at `thumb` (this process only)."""
-    sys.path[:0] = [str(REPO), str(REPO / "benchmarks")]
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    from bench_gains import judge_reference
     from bench_simulation import planner_trials
 
     import graspwgan.sim.postures as postures
-    import tests.test_judge_reference as ref
     from graspwgan.sim.engine import evaluate_trials
 
     postures.SHADOW_PRE_GRASP["two_finger_precision"]["THJ4"] = thumb
-    ref.evaluate_trials = functools.partial(evaluate_trials, workers=1)
-    judged = ref.judge.__wrapped__("shadow")
+    judged = judge_reference("shadow")
     hand, sim, _, pairs = planner_trials(str(REPO / "params.yaml"))
     pinch = [(o, g) for o, g in pairs if int(np.argmax(g[7:11])) == 0]
     rec = evaluate_trials([o for o, _ in pinch], np.stack([g for _, g in pinch]), None, sim, hand,

@@ -23,9 +23,8 @@ from graspwgan.reports.table1 import method_grasps
 from graspwgan.scene.depth import object_yaws, render_at_yaws
 
 
-def timed_rows(params: Params, objects: list, workers: int) -> tuple[pd.DataFrame, float]:
-    yaws = object_yaws(len(objects), params.evaluate_primitives.seed)
-    images = render_at_yaws(objects, yaws, params.camera)
+def timed_rows(params: Params, objects: list, yaws: np.ndarray, images: np.ndarray,
+               workers: int) -> tuple[pd.DataFrame, float]:
     none = {"gan": np.full((len(objects), 11), np.nan)}
     start = time.perf_counter()
     rows = method_grasps(objects, yaws, images, none, params.camera, params.fitting,
@@ -36,11 +35,13 @@ def timed_rows(params: Params, objects: list, workers: int) -> tuple[pd.DataFram
 def main(objects: int = 600, repeats: int = 2) -> None:
     params = Params.load(PARAMS)
     test = seeded_test_primitives(params, objects)
+    yaws = object_yaws(len(test), params.evaluate_primitives.seed)
+    images = render_at_yaws(test, yaws, params.camera)
     times: dict[int, list[float]] = {1: [], 2: []}
     rows: dict[int, pd.DataFrame] = {}
     for _ in range(repeats):
         for workers in (1, 2):
-            rows[workers], seconds = timed_rows(params, test, workers)
+            rows[workers], seconds = timed_rows(params, test, yaws, images, workers)
             times[workers].append(seconds)
     same = (np.array_equal(np.stack(rows[1]["grasp"]), np.stack(rows[2]["grasp"]),
                            equal_nan=True)
