@@ -3,6 +3,7 @@
 #   eval "dvc exp run -n lift-judge $(graspwgan exp-args params-lift-judge.yaml)"
 # Success was: the object rose 5 cm during a 10 cm lift and touches any hand geom at the end.
 hand:
+  noslip_iterations: 0  # no noslip post-solver, as then
   friction: 1.0        # hand geoms' own value; with priority 0 MuJoCo takes the larger of two
   priority: 0
   servos: model        # the hand model's position servos, as then (params-model-servos.yaml)

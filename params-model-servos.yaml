@@ -4,6 +4,7 @@
 # docs/simulation.md "Finger gains").
 # Run it as an experiment: eval "dvc exp run -n model-servos $(graspwgan exp-args params-model-servos.yaml)".
 hand:
+  noslip_iterations: 0  # no noslip post-solver, as then
   servos: model
 planner:
   profile_servos: model    # the planner's grip profiles closed under the same servos

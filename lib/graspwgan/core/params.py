@@ -28,6 +28,7 @@ from graspwgan.core.errors import ConfigError, UsageError
 from graspwgan.core.grasp import GRASP_TYPES
 
 DATASETS = ("primitives", "ycb")
+Servos = Literal["model", "shadow"]  # the hand's joint servos (graspwgan.sim.servos)
 DEPTH_SIDE = 32  # depth images are DEPTH_SIDE x DEPTH_SIDE: the networks' input (the paper's)
 DEPTH_PIXELS = DEPTH_SIDE * DEPTH_SIDE
 
@@ -63,7 +64,9 @@ class HandConfig:
     gravcomp: bool
     weld_solref: tuple[float, ...] = field(metadata=bounded(gt=0, length=2))
     # model: the hand model's position servos; shadow: Shadow Robot's simulated PID controllers
-    servos: Literal["model", "shadow"]
+    servos: Servos
+    # MuJoCo's noslip post-solver: removes the friction drift of soft contacts (0 = off)
+    noslip_iterations: int = field(metadata=bounded(ge=0))
 
 
 @dataclass(frozen=True)
@@ -159,7 +162,7 @@ class PlannerConfig:
     pinch_pad: float = field(metadata=bounded(ge=0))
     profile_timestep: float = field(metadata=bounded(gt=0))
     profile_time: float = field(metadata=bounded(gt=0))
-    profile_servos: Literal["model", "shadow"]  # the hand's: must equal hand.servos
+    profile_servos: Servos  # the hand's: must equal hand.servos
     precision_depth: float = field(metadata=bounded(gt=0))
     precision_depth_fraction: float = field(metadata=bounded(gt=0, le=1))
     palm_gap: float = field(metadata=bounded(ge=0))
@@ -232,7 +235,7 @@ class GpdConfig:
     shadow_table_clearance: float  # m; lowest Shadow hand point allowed (pre-grasp posture)
     profile_timestep: float = field(metadata=bounded(gt=0))  # as planner.profile_timestep
     profile_time: float = field(metadata=bounded(gt=0))  # as planner.profile_time
-    profile_servos: Literal["model", "shadow"]  # as planner.profile_servos
+    profile_servos: Servos  # as planner.profile_servos
 
     @property
     def aperture(self) -> float:

@@ -23,7 +23,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from graspwgan.core.params import HandConfig
+from graspwgan.core.params import HandConfig, Servos
 from graspwgan.core.rotations import quat_conj, quat_mul, rotate_vec
 from graspwgan.scene.spec import OBJECT_BODY, PrimitiveObject, SceneObject, build_scene_spec
 from graspwgan.sim.postures import postures
@@ -81,7 +81,7 @@ def _hand_xml(assets: Path) -> str:
 
 
 @functools.cache
-def _hand_template(servos: str = "model") -> mujoco.MjSpec:
+def _hand_template(servos: Servos = "model") -> mujoco.MjSpec:
     xml = _hand_xml(asset_dir())
     if servos == "model":
         return mujoco.MjSpec.from_string(xml)
@@ -90,7 +90,7 @@ def _hand_template(servos: str = "model") -> mujoco.MjSpec:
     return hand
 
 
-def load_hand_spec(servos: str = "model") -> mujoco.MjSpec:
+def load_hand_spec(servos: Servos = "model") -> mujoco.MjSpec:
     """A fresh spec of the bare hand with `servos` (graspwgan.sim.servos); parsed once per
     process, then copied (cheap)."""
     return _hand_template(servos).copy()
@@ -161,6 +161,9 @@ def attach_hand(scene: mujoco.MjSpec, cfg: HandConfig) -> mujoco.MjSpec:
     opt.cone = (mujoco.mjtCone.mjCONE_ELLIPTIC if cfg.cone == "elliptic"
                 else mujoco.mjtCone.mjCONE_PYRAMIDAL)
     opt.impratio = cfg.impratio
+    # A held object creeps out of a soft-contact grip at ~1.5 mm/s even where friction could hold
+    # it; MuJoCo's noslip post-solver is its documented remedy (docs/simulation.md).
+    opt.noslip_iterations = cfg.noslip_iterations
     opt.timestep = cfg.timestep
     _add_trial_sensors(scene)
     return scene
@@ -274,13 +277,14 @@ def mount_pose_for_palm(index: HandIndex, pos: np.ndarray, quat: np.ndarray
 PRECISION_FINGERS = (("ff",), ("ff", "mf"), ("ff", "mf", "rf", "lf"))
 
 
-def free_hand(grasp_type: int, timestep: float = 0.002, servos: str = "model"
+def free_hand(grasp_type: int, timestep: float = 0.002, servos: Servos = "model"
               ) -> tuple[mujoco.MjModel, mujoco.MjData, HandIndex]:
     """The hand alone (its object far away, so nothing touches), palm at (1, 1, 1) and
     unrotated, in the pre-grasp posture of `grasp_type`, after a forward pass: for reading the
     hand's own geometry (grip profile, outline) from the model."""
     cfg = HandConfig(cone="elliptic", impratio=1.0, friction=1.0, priority=0, timestep=timestep,
-                     gravcomp=True, weld_solref=(0.02, 1.0), servos=servos)  # no contacts
+                     gravcomp=True, weld_solref=(0.02, 1.0), servos=servos,
+                     noslip_iterations=0)  # no contacts
     far = PrimitiveObject("far", "sphere", (0.01, 0.01, 0.01), 0.01, 1.0)
     m = compile_hand_scene(far, cfg)
     d = mujoco.MjData(m)
@@ -293,7 +297,7 @@ def free_hand(grasp_type: int, timestep: float = 0.002, servos: str = "model"
     return m, d, ix
 
 
-def free_hand_tips(grasp_type: int, timestep: float, duration: float, servos: str = "model",
+def free_hand_tips(grasp_type: int, timestep: float, duration: float, servos: Servos = "model",
                    every: int = 5) -> tuple[np.ndarray, np.ndarray]:
     """Thumb tip and mean finger tip (palm frame) over time while a precision posture closes
     in free space under `servos`: the hand's real grip geometry, read from the model rather

@@ -37,6 +37,7 @@ from __future__ import annotations
 import numpy as np
 
 from graspwgan.core.grasp import GRASP_TYPES
+from graspwgan.core.params import Servos
 
 ACTUATORS: tuple[str, ...] = (
     "WRJ1", "WRJ0",
@@ -87,7 +88,7 @@ assert tuple(POSTURES) == GRASP_TYPES
 SHADOW_PRE_GRASP: dict[str, dict[str, float]] = {"two_finger_precision": {"THJ4": 0.5}}
 
 
-def postures(grasp_type: int, servos: str = "model") -> tuple[np.ndarray, np.ndarray]:
+def postures(grasp_type: int, servos: Servos = "model") -> tuple[np.ndarray, np.ndarray]:
     """(pre-grasp, grasp) actuator targets for grasp type index `grasp_type`, closed by
     `servos` (graspwgan.sim.servos)."""
     name = GRASP_TYPES[grasp_type]

@@ -22,9 +22,12 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from typing import get_args
 
 import mujoco
 import numpy as np
+
+from graspwgan.core.params import Servos
 
 PID_SUFFIX = "__pid"  # the plugin actuators' names until the model's servos they replace are gone
 
@@ -56,13 +59,13 @@ SHADOW_PID: dict[str, Pid] = {
     **{f"{f}J{j}": _J3_J4 for f in ("FF", "MF", "RF", "LF") for j in (3, 2)},
     **{f"{f}J1": _J0 for f in ("FF", "MF", "RF", "LF")},
 }
-SERVOS = ("model", "shadow")
+SERVOS: tuple[str, ...] = get_args(Servos)
 
 
-def servos_of(model: mujoco.MjModel) -> str:
+def servos_of(model: mujoco.MjModel) -> Servos:
     """Which of SERVOS drive `model`'s hand: its actuators are Shadow's PID plugins or not (a
     trial reads it from the compiled model, so it needs no params of its own)."""
-    return SERVOS[1] if bool(np.any(model.actuator_plugin >= 0)) else SERVOS[0]
+    return "shadow" if bool(np.any(model.actuator_plugin >= 0)) else "model"
 
 
 def _joint(actuator_name: str) -> str:
