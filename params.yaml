@@ -22,8 +22,8 @@ hand:                  # contact/solver settings of the hand scene (graspwgan.si
   timestep: 0.002      # s; 0.001 gave no better grasps
   gravcomp: true       # gravity compensation on every hand body (a mounted arm carries the hand)
   weld_solref: [0.02, 1.0]  # time constant (s), damping ratio of the mocap weld on the hand base
-  noslip_iterations: 5 # MuJoCo's noslip post-solver against soft-contact creep (MuJoCo docs);
-                       # a held object's slip is within 0.1 mm of 50 iterations' from 5 (docs/simulation.md)
+  noslip_iterations: 2 # MuJoCo's noslip post-solver against soft-contact creep (MuJoCo docs);
+                       # held objects' median slip within 0.1 mm of 50 iterations' from 2 on (docs/simulation.md)
   servos: shadow       # joint servos: shadow (Shadow Robot's simulated PID controllers, sr_description;
                        # docs/simulation.md) or model (the hand model's position servos, kp 1 N·m/rad:
                        # the earlier judge, params-model-servos.yaml)

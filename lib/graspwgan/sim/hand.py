@@ -161,8 +161,8 @@ def attach_hand(scene: mujoco.MjSpec, cfg: HandConfig) -> mujoco.MjSpec:
     opt.cone = (mujoco.mjtCone.mjCONE_ELLIPTIC if cfg.cone == "elliptic"
                 else mujoco.mjtCone.mjCONE_PYRAMIDAL)
     opt.impratio = cfg.impratio
-    # A held object creeps out of a soft-contact grip at ~1.5 mm/s even where friction could hold
-    # it; MuJoCo's noslip post-solver is its documented remedy (docs/simulation.md).
+    # Soft contacts let a held object creep out of a grip (power wraps at up to ~5 mm/s) that
+    # friction could hold; MuJoCo's noslip post-solver is its remedy (docs/simulation.md).
     opt.noslip_iterations = cfg.noslip_iterations
     opt.timestep = cfg.timestep
     _add_trial_sensors(scene)
