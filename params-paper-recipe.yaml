@@ -20,6 +20,7 @@ train:
     symmetry: none
     best_of_many_weight: 0.0
     nearest_label_weight: 0.0
+    type_mix_weight: 0.0
     lr_decay: none
     ema_decay: 0.0
     init_from: ""
@@ -28,6 +29,7 @@ train:
     symmetry: none
     best_of_many_weight: 0.0
     nearest_label_weight: 0.0
+    type_mix_weight: 0.0
     lr_decay: none
     ema_decay: 0.0
     init_from: ""

@@ -308,6 +308,8 @@ train:                 # stage train@<dataset> (graspwgan.gan.trainer): conditio
                        # the nearest of samples_per_image samples of its image (0: the paper's)
     nearest_label_weight: 5.0  # ... += this x the distance from each sample to the nearest
                        # grasp labelled for its image (0: the paper's)
+    type_mix_weight: 1.0  # ... += this x -log(each label's type under the mean type of its
+                       # image's samples): keeps a type labelled at another's pose (0: the paper's)
     samples_per_image: 8  # frame, symmetry and these: GAN 78.7% -> 93.0% (docs/gan.md, run BQ)
     seed: 0
     device: auto       # auto | cpu | cuda (auto = cuda when available)
@@ -331,6 +333,7 @@ train:                 # stage train@<dataset> (graspwgan.gan.trainer): conditio
     symmetry: none     # YCB objects have no general symmetry
     best_of_many_weight: 5.0
     nearest_label_weight: 5.0
+    type_mix_weight: 1.0
     samples_per_image: 8
     seed: 0
     device: auto

@@ -47,7 +47,8 @@ TRAIN = TrainConfig(epochs=1, batch_size=32, lr=1e-4, beta1=0.5, beta2=0.9, n_cr
                     gp_lambda=10.0, seed=0, device="cpu", checkpoint_every=1,
                     max_rows_in_memory=10_000, threads=2, lr_decay="none", ema_decay=0.0,
                     bn_batches=50, symmetry="none", frame="world", best_of_many_weight=0.0,
-                    nearest_label_weight=0.0, samples_per_image=8, init_from="")
+                    nearest_label_weight=0.0, type_mix_weight=0.0, samples_per_image=8,
+                    init_from="")
 CENTRES = np.array([[0.15, 0.0, 0.10], [-0.15, 0.05, 0.15]])
 
 
@@ -207,6 +208,28 @@ def test_best_of_many_training_keeps_two_modes_apart(tmp_path: Path) -> None:
     nearest = to_mode.argmin(-1)
     assert np.median(to_mode.min(-1)) < 0.05, np.median(to_mode.min(-1))  # midpoint: 0.1
     assert np.all((nearest == 0).mean(1) > 0.2) and np.all((nearest == 1).mean(1) > 0.2)
+
+
+def test_type_mix_nll_is_the_cross_entropy_of_the_label_types() -> None:
+    from graspwgan.gan.trainer import type_mix_nll
+
+    samples = torch.tensor([[[1.0, 0, 0, 0], [0, 1.0, 0, 0], [0, 1.0, 0, 0], [0, 1.0, 0, 0]]])
+    own = torch.tensor([[1.0, 0, 0, 0]])
+    assert type_mix_nll(samples, own).item() == pytest.approx(-np.log(0.25), abs=1e-5)
+    dropped = torch.tensor([[[0, 1.0, 0, 0]] * 4]).requires_grad_()
+    type_mix_nll(dropped, own).backward()
+    assert dropped.grad[..., 0].abs().min() > 1.0  # a dropped type still gets a pull
+
+
+def test_type_mix_term_has_weight_only_when_asked(toy_dir: Path) -> None:
+    cfg = dataclasses.replace(TRAIN, type_mix_weight=1.0, samples_per_image=4)
+    state = build_state(MODEL, cfg, DEPTH, torch.device("cpu"))
+    batch = next(iter(dataset(toy_dir, cfg).epoch(0)))
+    depth = torch.from_numpy(batch.depth)
+    labels = network_labels(batch, MODEL, cfg, torch.device("cpu"))
+    losses = generator_step(state, depth, labels, cfg)
+    assert losses.keys() == {"generator_loss", "type_mix"} and losses["type_mix"] > 0
+    assert generator_step(state, depth, labels, TRAIN).keys() == {"generator_loss"}  # paper
 
 
 def test_resume_continues_bit_for_bit(toy_dir: Path, tmp_path: Path) -> None:

@@ -435,6 +435,9 @@ class TrainConfig:
     # samples per image that both use (`generator_step`)
     best_of_many_weight: float = field(metadata=bounded(ge=0))
     nearest_label_weight: float = field(metadata=bounded(ge=0))
+    # weight of the type-mix term (0: the paper's loss): each label's type under the mean type
+    # of its image's samples
+    type_mix_weight: float = field(metadata=bounded(ge=0))
     samples_per_image: int = field(metadata=bounded(ge=1))
     # start from another dataset's trained networks, models/<init_from> ("": fresh weights);
     # their network config (the `model` section and the frame) must be this run's

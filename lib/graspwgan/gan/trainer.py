@@ -20,7 +20,9 @@ a half-turn symmetric object (graspwgan.gan.heading). Two weights add distance t
 generator loss (`generator_step`): `best_of_many_weight` pulls the nearest of
 `samples_per_image` samples towards each real grasp, `nearest_label_weight` pulls every sample
 towards the nearest grasp labelled for its image. With all of these the default profile's
-GAN went from 78.7% to 93.0% (docs/gan.md); with none of them, this is the paper's recipe.
+GAN went from 78.7% to 93.0% (docs/gan.md). `type_mix_weight` adds the likelihood of each
+label's grasp type under the mean type of its image's samples, so a type labelled at the pose
+of another is not dropped (docs/gan.md). With none of them, this is the paper's recipe.
 
 `init_from` starts a run from another dataset's trained generator and critic (the YCB
 generator from the primitives one: docs/ycb.md); the optimisers start afresh.
@@ -49,6 +51,7 @@ import torch
 
 from graspwgan.core.atomic import place_dir, read_torch, write_torch
 from graspwgan.core.errors import ConfigError, InputFileError, TrainingDivergedError
+from graspwgan.core.grasp import TYPE
 from graspwgan.core.params import CameraConfig, ModelConfig, TrainConfig
 from graspwgan.core.threads import torch_threads
 from graspwgan.gan.batches import Batch, ShardDataset
@@ -264,9 +267,19 @@ def grasp_distance(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     return position + rotation + types
 
 
+def type_mix_nll(sample_types: torch.Tensor, own_types: torch.Tensor) -> torch.Tensor:
+    """Mean −log of each row's own type (one-hot, (n, 4)) under the mean of its image's
+    sample type distributions ((n, k, 4)): the likelihood of the label's type under the
+    generator's type mixture for that image."""
+    mixture = sample_types.mean(dim=1)
+    own = (mixture * own_types).sum(dim=1)
+    return -torch.log(own + 1e-12).mean()
+
+
 def generator_step(state: TrainState, depth: torch.Tensor, labels: torch.Tensor,
                    cfg: TrainConfig) -> dict[str, float]:
-    """One generator update: −critic score, plus two distance terms when they have weight.
+    """One generator update: −critic score, plus two distance terms and a type term when they
+    have weight.
 
     `labels` (n, M, 11) is each image's label set in network space, the batch's own grasp
     first. Both terms draw `samples_per_image` latents per image and measure `grasp_distance`:
@@ -279,10 +292,18 @@ def generator_step(state: TrainState, depth: torch.Tensor, labels: torch.Tensor,
       continuous generator must cross from one mode to the next somewhere in z; the samples
       there, between the labels, were the box grasps that failed (docs/gan.md).
 
+    - type mix: the image's samples, as a mixture over z, should give the row's own grasp
+      type a high probability (its negative log). Over the rows of one image that is the
+      cross-entropy of its label set's type histogram against the samples' mean type, so a
+      type that the labels hold at the pose of another keeps its share of z. The distance terms
+      cannot do that: at a pose labelled with several types the nearest label is always one of
+      the sample's own type, and a saturated softmax passes no gradient back to a dropped type.
+
     The critic's depth features carry no gradient to G.
     """
     n = len(depth)
-    weighted = cfg.best_of_many_weight > 0 or cfg.nearest_label_weight > 0
+    weighted = (cfg.best_of_many_weight > 0 or cfg.nearest_label_weight > 0
+                or cfg.type_mix_weight > 0)
     k = cfg.samples_per_image if weighted else 1
     z = uniform_latent(n * k, state.generator.cfg.latent_dim, state.noise, depth.device)
     with torch.no_grad():
@@ -302,6 +323,10 @@ def generator_step(state: TrainState, depth: torch.Tensor, labels: torch.Tensor,
         nearest_label = to_labels.min(dim=2).values.mean()
         loss = loss + cfg.nearest_label_weight * nearest_label
         losses["nearest_label"] = nearest_label.item()
+    if cfg.type_mix_weight > 0:
+        type_mix = type_mix_nll(fake.view(n, k, -1)[..., TYPE], labels[:, 0, TYPE])
+        loss = loss + cfg.type_mix_weight * type_mix
+        losses["type_mix"] = type_mix.item()
     state.opt_g.zero_grad(set_to_none=True)
     loss.backward()
     state.opt_g.step()
