@@ -14,9 +14,9 @@ default; the planner placing its grasps for their grip): 0 of 103 must-fail gras
 precision grasps on the three small objects (4 cm box, 4 cm cylinder, 5 cm sphere) hold but
 one, and 18 of 20 good grasps hold (the two-finger pinches on the 6 cm cylinder and the 5 cm
 sphere slip; without MuJoCo's noslip post-solver, `hand.noslip_iterations: 0`, 19 of 20: the
-sphere's held). Under the hand
-model's own servos (kp = 1 N·m/rad, `params-model-servos.yaml`) 16 of 20 hold: the larger
-objects' pinches sag more than 2 cm in the compliant fingers; still no must-fail grasp succeeds.
+sphere's held). Under the hand model's own servos (kp = 1 N·m/rad, `params-model-servos.yaml`)
+16 of 20 hold: the larger objects' pinches sag more than 2 cm in the compliant fingers; still no
+must-fail grasp succeeds.
 """
 
 from __future__ import annotations
@@ -155,8 +155,8 @@ def test_side_power_wraps_hold_bottles_under_both_protocols():
 @pytest.mark.parametrize("diameter, height", [(0.05, 0.12), (0.06, 0.16), (0.07, 0.14)])
 def test_side_power_wrap_of_a_5_to_7_cm_cylinder_holds_without_creep(diameter, height):
     """The planner's side wrap of a 5-7 cm cylinder holds firmly and through the pushes. Soft
-    contacts let the object creep out at ~5 mm/s without the noslip
-    post-solver (`hand.noslip_iterations: 0`: the 6 and 7 cm ones then slip over the hold)."""
+    contacts let the object creep out at ~5 mm/s without the noslip post-solver
+    (`hand.noslip_iterations: 0`: the 6 and 7 cm ones then slip over the hold)."""
     params = Params.load(PARAMS)
     obj = primitive("cylinder", (diameter, diameter, height), params.prep_primitives.density)
     wrap = next(c.grasp for c in candidate_grasps(obj, params.planner)

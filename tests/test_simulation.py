@@ -337,4 +337,3 @@ def test_render_key_moments(tmp_path):
         pytest.skip("no EGL on this machine: " + res.stderr[-200:])
     assert res.returncode == 0, res.stderr
     assert png.stat().st_size > 10_000
-
