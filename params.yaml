@@ -242,6 +242,9 @@ train_success:         # stage train_success (graspwgan.gan.success): P(lift | d
   samples_per_image: 8 # GAN samples simulated per image
   max_objects: 0       # training objects simulated, a seeded subset; 0: all (paper scale: 600)
   validation_share: 0.2  # of the training objects, held out to measure the ranker
+  target: both         # what it learns: firm (protocol 1's outcome), pushes (protocol 2's) or
+                       # both (their mean: a grasp that also survives the pushes ranks above one
+                       # that only holds; docs/gan.md)
   ranker:              # the network and its training, as train_ranker's
     seed: 0
     conv_channels: [16, 32]

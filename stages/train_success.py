@@ -44,10 +44,15 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitiv
     write_json(metrics, metrics_out)
     lift = 100 * trials["success"].mean()
     held = metrics.get("held_out", {})
-    summary(f"train_success: {len(trials)} simulated samples ({lift:.1f}% lift); held-out "
-            f"objects: AUC {held.get('auc', float('nan')):.2f}, its pick lifts "
-            f"{100 * held.get('pick_success', float('nan')):.1f}% against "
-            f"{100 * held.get('base_rate', float('nan')):.1f}% for a random sample → {out}")
+
+    def pct(key: str) -> float:
+        return 100 * held.get(key, float("nan"))
+
+    summary(f"train_success: {len(trials)} simulated samples ({lift:.1f}% lift), target "
+            f"{cfg.target}; held-out objects: AUC {held.get('auc', float('nan')):.2f}, its pick "
+            f"lifts {pct('pick_success'):.1f}% ({pct('pick_success_pushes'):.1f}% with the "
+            f"pushes) against {pct('base_rate'):.1f}% ({pct('base_rate_pushes'):.1f}%) for a "
+            f"random sample → {out}")
 
 
 if __name__ == "__main__":

@@ -9,9 +9,11 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
+import yaml
 from test_wgan import DEPTH, MODEL
 
 from graspwgan.core.config import load_section
+from graspwgan.core.errors import ConfigError
 from graspwgan.core.grasp import make_grasp
 from graspwgan.core.params import HandConfig, Params, SimulationConfig
 from graspwgan.gan.networks import Generator
@@ -22,6 +24,7 @@ from graspwgan.gan.success import (
     rank_samples,
     ranker_objects,
     simulate_samples,
+    success_targets,
 )
 from graspwgan.scene.spec import PrimitiveObject
 from tests.conftest import PARAMS
@@ -66,15 +69,18 @@ def test_a_seeded_subset_of_the_objects_in_their_order_or_all_of_them(cfg):
     assert five != ranker_objects(objects, dataclasses.replace(cfg, max_objects=5, seed=1))
 
 
-def _synthetic(n_objects: int, per_image: int, rng: np.random.Generator) -> SampleTrials:
-    """Grasps that lift when they are low (z < 6 cm): a rule the ranker can learn."""
+def _synthetic(n_objects: int, per_image: int, rng: np.random.Generator,
+               survives=lambda z, kind: z < 0.03) -> SampleTrials:
+    """Grasps that lift when they are low (z < 6 cm; by default the pushes when z < 3 cm):
+    rules the ranker can learn."""
     rows, images = [], rng.uniform(0.3, 0.6, (n_objects, 32, 32)).astype(np.float32)
     for scene in range(n_objects):
         for sample in range(per_image):
             z = rng.uniform(0.02, 0.12)
             g = make_grasp(np.array([0.0, 0.0, z]), np.array([1.0, 0, 0, 0]), sample % 4)
             rows.append({"object_id": f"o{scene}", "scene": scene, "sample": sample, "grasp": g,
-                         "success": z < 0.06})
+                         "success": z < 0.06,
+                         "disturb_success": z < 0.06 and survives(z, sample % 4)})
     return SampleTrials(pd.DataFrame(rows), images)
 
 
@@ -89,6 +95,37 @@ def test_the_ranker_learns_what_lifts_and_its_pick_beats_a_random_sample(cfg):
     scores = rank_samples(net, data.images, samples)
     low = samples[..., 2] < 0.06
     assert scores.shape == (60, 8) and scores[low].mean() > scores[~low].mean() + 0.3
+
+
+def test_the_targets_are_each_protocol_or_their_mean() -> None:
+    trials = pd.DataFrame({"success": [True, True, False], "disturb_success": [True, False, False]})
+    assert success_targets(trials, "firm").tolist() == [1, 1, 0]
+    assert success_targets(trials, "pushes").tolist() == [1, 0, 0]
+    assert success_targets(trials, "both").tolist() == [1, 0.5, 0]
+
+
+def test_ranked_by_both_protocols_the_pick_survives_the_pushes_and_still_holds(cfg):
+    """Every low grasp holds, and only two of the four types survive the pushes: a ranker of
+    holding alone picks a low grasp of any type, one of both protocols a low one of those two."""
+    picks = {}
+    for target in ("firm", "both"):
+        data = _synthetic(150, 8, np.random.default_rng(2), survives=lambda z, kind: kind < 2)
+        _, metrics = fit_success_ranker(data, dataclasses.replace(cfg, target=target))
+        picks[target] = metrics["held_out"]
+        assert metrics["target"] == target
+    assert picks["both"]["pick_success"] >= 0.9
+    assert picks["both"]["pick_success_pushes"] >= picks["firm"]["pick_success_pushes"] + 0.2
+    assert picks["both"]["base_rate_pushes"] == picks["firm"]["base_rate_pushes"]
+
+
+def test_a_pushes_target_without_the_pushes_is_refused(tmp_path) -> None:
+    data = yaml.safe_load(PARAMS.read_text())
+    data["simulation"]["disturbance"] = False
+    data["train_success"]["target"] = "both"
+    path = tmp_path / "params.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError, match=r"train_success.target \(both\) needs the pushes"):
+        Params.load(path)
 
 
 def test_held_out_objects_are_a_seeded_share() -> None:

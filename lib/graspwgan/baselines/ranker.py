@@ -80,20 +80,25 @@ def _tensors(depth: np.ndarray, grasps: np.ndarray, cfg: RankerConfig
 
 def train_ranker(depth: np.ndarray, grasps: np.ndarray, labels: np.ndarray, cfg: RankerConfig,
                  on_epoch=None) -> tuple[RankerNet, list[float]]:
-    """A ranker fitted to (depth (N, 1024), grasp (N, 11), success (N,)); per-epoch loss."""
+    """A ranker fitted to (depth (N, 1024), grasp (N, 11), success (N,)); per-epoch loss.
+
+    `labels` may be soft, in [0, 1] (the share of protocols a grasp passed): the loss's
+    minimiser is then monotone in the label's expectation, so the ranking is by it."""
     with torch_threads(1):
         return _train(depth, grasps, labels, cfg, on_epoch)
 
 
 def _train(depth: np.ndarray, grasps: np.ndarray, labels: np.ndarray, cfg: RankerConfig,
            on_epoch) -> tuple[RankerNet, list[float]]:
-    labels = np.asarray(labels, dtype=bool)
+    labels = np.asarray(labels, dtype=np.float32)
     if len(labels) == 0:
         raise ValueError("ranker training got no candidates (no training objects?)")
+    if labels.min() < 0 or labels.max() > 1:
+        raise ValueError(f"ranker labels must lie in [0, 1], got {labels.min()} to {labels.max()}")
     torch.manual_seed(cfg.seed)
     net = RankerNet(cfg)
     d, g = _tensors(depth, grasps, cfg)
-    y = torch.from_numpy(labels.astype(np.float32))
+    y = torch.from_numpy(labels)
     pos_weight = torch.tensor(class_weight(labels), dtype=torch.float32)
     loss_fn = nn.BCEWithLogitsLoss(pos_weight=pos_weight)
     opt = torch.optim.Adam(net.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
@@ -118,8 +123,9 @@ def _train(depth: np.ndarray, grasps: np.ndarray, labels: np.ndarray, cfg: Ranke
 
 def class_weight(labels: np.ndarray) -> float:
     """Weight of a positive in the loss: negatives / positives, so both classes weigh the same
-    in total; 1 when one class is missing (tiny profiles: nothing to balance)."""
-    n_pos = int(labels.sum())
+    in total (a soft label counts as that share of a positive); 1 when one class is missing
+    (tiny profiles: nothing to balance)."""
+    n_pos = float(np.sum(labels))
     return float((len(labels) - n_pos) / n_pos) if 0 < n_pos < len(labels) else 1.0
 
 

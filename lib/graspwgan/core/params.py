@@ -366,6 +366,8 @@ class SuccessConfig:
     max_objects: int = field(metadata=bounded(ge=0))  # seeded subset of train objects; 0: all
     validation_share: float = field(metadata=bounded(ge=0, lt=1))  # objects held out, measured
     ranker: RankerConfig
+    target: Literal["firm", "pushes", "both"]  # what it learns: protocol 1's outcome,
+    #   protocol 2's, or their mean (graspwgan.gan.success.success_targets)
 
 
 @dataclass(frozen=True)
@@ -537,6 +539,9 @@ class Params:
                 raise ConfigError(f"{key} ({servos}) must equal hand.servos "
                                   f"({self.hand.servos}): grasps are placed for the grip of "
                                   "the hand that the trials simulate")
+        if self.train_success.target != "firm" and not self.simulation.disturbance:
+            raise ConfigError(f"train_success.target ({self.train_success.target}) needs the "
+                              "pushes: set simulation.disturbance true or the target to firm")
         for section in ("augment", "train"):
             keys = set(getattr(self, section))
             if keys != set(DATASETS):

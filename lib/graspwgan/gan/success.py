@@ -9,7 +9,12 @@ trained on what it will rank: `samples_per_image` samples of each training objec
 `yaws_per_object` seeded yaws, each simulated under the judge's protocol 1. A share of the
 objects is held out to measure it: ROC AUC, and the success of its pick per image against a
 random sample's (the base rate) and the best pick possible (an image with any sample that
-lifts).
+lifts), under both protocols.
+
+What it learns is `target`: protocol 1's outcome (firm), protocol 2's (pushes), or their mean
+(both), a soft label of 1 for a grasp that also survives the pushes and 1/2 for one that only
+holds. Ranked by the last, the pick is the sample with the most expected protocols passed: a
+ranker of holding alone is as glad of a grasp that the first push knocks loose.
 """
 
 from __future__ import annotations
@@ -90,8 +95,9 @@ def fit_success_ranker(data: SampleTrials, cfg: SuccessConfig, on_epoch=None
         raise ValueError("train_success: every object is held out (validation_share too high "
                          "for this few objects)")
     net, history = train_ranker(data.images[fit["scene"].to_numpy()], np.stack(fit["grasp"]),
-                                fit["success"].to_numpy(bool), cfg.ranker, on_epoch)
-    metrics: dict = {"examples": len(fit), "positives": int(fit["success"].sum()),
+                                success_targets(fit, cfg.target), cfg.ranker, on_epoch)
+    metrics: dict = {"target": cfg.target, "examples": len(fit),
+                     "positives": int(fit["success"].sum()),
                      "final_loss": history[-1], "held_out_objects": len(held)}
     for name, part in (("fit", fit), ("held_out", trials[trials["object_id"].isin(held)])):
         if not part.empty:
@@ -99,17 +105,28 @@ def fit_success_ranker(data: SampleTrials, cfg: SuccessConfig, on_epoch=None
     return net, metrics
 
 
+def success_targets(trials: pd.DataFrame, target: str) -> np.ndarray:
+    """The ranker's label of each simulated sample, in [0, 1] (module docstring)."""
+    firm = trials["success"].to_numpy(np.float32)
+    pushes = trials["disturb_success"].to_numpy(np.float32)
+    return {"firm": firm, "pushes": pushes, "both": (firm + pushes) / 2}[target]
+
+
 def ranker_metrics(net: RankerNet, images: np.ndarray, part: pd.DataFrame, cfg: SuccessConfig
                    ) -> dict:
-    """Classification figures of the ranker on `part`, and what ranking does with them: the
-    success of its pick per image against a random sample's (the base rate) and the best
-    possible pick's (`any_success`: the images with a sample that lifts)."""
+    """Classification figures of the ranker on `part` (against protocol 1's outcome), and what
+    ranking does with them under each protocol: the success of its pick per image against a
+    random sample's (the base rate) and the best possible pick's (`any_success`: the images
+    with a sample that lifts); `_pushes` the same with the pushes."""
     scores = score_samples(net, images, part)
-    ok = part["success"].to_numpy(bool)
-    out = classification_metrics(scores, ok, cfg.ranker.threshold)
+    out = classification_metrics(scores, part["success"].to_numpy(bool), cfg.ranker.threshold)
     picks = part.assign(_score=scores).sort_values(["scene", "_score"], ascending=[True, False])
-    out["pick_success"] = float(picks.groupby("scene").head(1)["success"].mean())
-    out["any_success"] = float(part.groupby("scene")["success"].any().mean())
+    pick = picks.groupby("scene").head(1)
+    for column, suffix in (("success", ""), ("disturb_success", "_pushes")):
+        out[f"pick_success{suffix}"] = float(pick[column].mean())
+        out[f"any_success{suffix}"] = float(part.groupby("scene")[column].any().mean())
+        if suffix:
+            out[f"base_rate{suffix}"] = float(part[column].mean())
     out["images"] = int(part["scene"].nunique())
     return out
 

@@ -313,18 +313,19 @@ def generator_step(state: TrainState, depth: torch.Tensor, labels: torch.Tensor,
     adversarial = -state.critic.head(fake, features.repeat_interleave(k, dim=0)).mean()
     losses = {"generator_loss": adversarial.item()}
     loss = adversarial
+    per_image = fake.view(n, k, -1)
     if cfg.best_of_many_weight > 0:
-        nearest = grasp_distance(fake.view(n, k, -1), labels[:, None, 0])
+        nearest = grasp_distance(per_image, labels[:, None, 0])
         best_of_many = nearest.min(dim=1).values.mean()
         loss = loss + cfg.best_of_many_weight * best_of_many
         losses["best_of_many"] = best_of_many.item()
     if cfg.nearest_label_weight > 0:
-        to_labels = grasp_distance(fake.view(n, k, 1, -1), labels[:, None])
+        to_labels = grasp_distance(per_image[:, :, None], labels[:, None])
         nearest_label = to_labels.min(dim=2).values.mean()
         loss = loss + cfg.nearest_label_weight * nearest_label
         losses["nearest_label"] = nearest_label.item()
     if cfg.type_mix_weight > 0:
-        type_mix = type_mix_nll(fake.view(n, k, -1)[..., TYPE], labels[:, 0, TYPE])
+        type_mix = type_mix_nll(per_image[..., TYPE], labels[:, 0, TYPE])
         loss = loss + cfg.type_mix_weight * type_mix
         losses["type_mix"] = type_mix.item()
     state.opt_g.zero_grad(set_to_none=True)

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from typing import get_args
 
 import mujoco
 import numpy as np
@@ -59,11 +58,10 @@ SHADOW_PID: dict[str, Pid] = {
     **{f"{f}J{j}": _J3_J4 for f in ("FF", "MF", "RF", "LF") for j in (3, 2)},
     **{f"{f}J1": _J0 for f in ("FF", "MF", "RF", "LF")},
 }
-SERVOS: tuple[str, ...] = get_args(Servos)
 
 
 def servos_of(model: mujoco.MjModel) -> Servos:
-    """Which of SERVOS drive `model`'s hand: its actuators are Shadow's PID plugins or not (a
+    """Which `Servos` drive `model`'s hand: its actuators are Shadow's PID plugins or not (a
     trial reads it from the compiled model, so it needs no params of its own)."""
     return "shadow" if bool(np.any(model.actuator_plugin >= 0)) else "model"
 
