@@ -16,3 +16,10 @@ model:
     - [0.039, -0.077, 0.123]
     - [0.034, -0.081, 0.127]
     - [-0.040, -0.047, 0.060]
+train:                 # no type-mix term then (docs/gan.md)
+  primitives:
+    type_mix_weight: 0
+  ycb:
+    type_mix_weight: 0
+train_success:
+  target: firm         # the success ranker learned protocol 1's outcome then

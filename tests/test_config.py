@@ -105,7 +105,8 @@ def test_non_finite_numbers_are_refused(tmp_path, value):
         Params.load(path)
 
 
-@pytest.mark.parametrize("profile", ["params-paper.yaml", "params-paper-recipe.yaml"])
+@pytest.mark.parametrize("profile", ["params-paper.yaml", "params-paper-recipe.yaml",
+                                     "params-model-servos.yaml", "params-lift-judge.yaml"])
 def test_profiles_give_valid_params_through_exp_args(tmp_path, profile):
     args = exp_args(REPO / profile, PARAMS)
     assert args and args[0] == "-S"
