@@ -1,0 +1,90 @@
+"""Where Table 1's grasps fail: success by object width for every method, and the GAN's top-1
+by grasp type and shape against the widths its labels hold that type at.
+
+The 32x32 depth image sees the object at about 1 cm a pixel, so a generator can place a type
+on objects a little wider than any of its labels; this says how often that happens and how
+those grasps end. Reads the evaluation's records, no simulation (`dvc repro
+evaluate_primitives` first):
+
+    python benchmarks/bench_table1_failures.py [--trials data/evaluation/primitives_trials.parquet]
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+import typer
+
+from graspwgan.core.grasp import GRASP_TYPES
+
+WIDTHS = [0.0, 0.04, 0.06, 0.075, 0.09, 1.0]  # m: the narrower footprint extent
+
+
+def with_widths(trials: pd.DataFrame, objects: pd.DataFrame) -> pd.DataFrame:
+    """The trials with each object's narrower footprint extent (`width`) and its bin."""
+    width = objects.set_index("object_id")[["size_x", "size_y"]].min(axis=1).rename("width")
+    out = trials.join(width, on="object_id")
+    return out.assign(bin=pd.cut(out["width"], WIDTHS))
+
+
+def by_width(trials: pd.DataFrame) -> pd.DataFrame:
+    """Success (%) per width bin and method, and the objects in each bin."""
+    table = 100 * trials.pivot_table(index="bin", columns="method", values="success",
+                                     aggfunc="mean", observed=True)
+    return table.round(1).assign(objects=trials.groupby("bin", observed=True)["object_id"]
+                                 .nunique())
+
+
+def gan_failures(trials: pd.DataFrame) -> pd.DataFrame:
+    """The GAN's top-1 failures per width bin and shape."""
+    gan = trials[(trials["method"] == "gan") & ~trials["success"]]
+    return gan.pivot_table(index="bin", columns="shape", values="object_id", aggfunc="count",
+                           observed=True, fill_value=0)
+
+
+def outside_labels(trials: pd.DataFrame, labels: pd.DataFrame) -> pd.DataFrame:
+    """The GAN's top-1 per grasp type and shape: trials, success, how many fall outside the
+    widths of the training labels of that type and shape (none such: all outside), their
+    success, and the commonest failure."""
+    gan = trials[trials["method"] == "gan"]
+    rows = []
+    for (kind, shape), part in gan.groupby(["grasp_type", "shape"]):
+        held = labels[(labels["grasp_type"] == kind) & (labels["shape"] == shape)]["width"]
+        out = ((part["width"] > held.max()) | (part["width"] < held.min()) if len(held)
+               else pd.Series(True, index=part.index))
+        fails = part.loc[~part["success"], "reason"]
+        rows.append({"grasp_type": kind, "shape": shape, "trials": len(part),
+                     "success %": round(100 * part["success"].mean(), 1),
+                     "label widths (cm)": (f"{100 * held.min():.1f}-{100 * held.max():.1f}"
+                                           if len(held) else "none"),
+                     "outside": int(out.sum()),
+                     "outside success %": (round(100 * part.loc[out, "success"].mean(), 1)
+                                           if out.any() else float("nan")),
+                     "commonest failure": fails.mode().iat[0] if len(fails) else "-"})
+    return pd.DataFrame(rows)
+
+
+def main(trials: Path = Path("data/evaluation/primitives_trials.parquet"),
+         objects: Path = Path("data/primitives/objects.parquet"),
+         labels: Path = Path("data/labels/primitives.parquet")) -> None:
+    objs = pd.read_parquet(objects)
+    records = with_widths(pd.read_parquet(trials), objs)
+    lab = with_widths(pd.read_parquet(labels), objs).join(
+        objs.set_index("object_id")["shape"], on="object_id")
+    lab = lab.assign(grasp_type=[GRASP_TYPES[int(t)] for t in lab["grasp_type"]])
+    print("success % by the object's narrower footprint extent (m):")
+    print(by_width(records).to_string())
+    print("\nthe GAN's top-1 failures by width and shape:")
+    print(gan_failures(records).to_string())
+    print("\nthe GAN's top-1 by grasp type and shape, against its training labels' widths:")
+    table = outside_labels(records, lab)
+    print(table.to_string(index=False))
+    out = table["outside"].sum()
+    won = (table["outside"] * table["outside success %"].fillna(0) / 100).round().sum()
+    print(f"outside the labels' widths: {out} of {table['trials'].sum()} top-1 grasps, "
+          f"{int(won)} of them succeed ({100 * won / max(out, 1):.1f} %)")
+
+
+if __name__ == "__main__":
+    typer.run(main)
