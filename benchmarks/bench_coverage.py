@@ -1,0 +1,83 @@
+"""How much of the success–coverage AUC's gap is the objects nothing holds?
+
+Reruns evaluate_primitives' coverage study (the same test objects, yaws, GAN samples and
+rankings; graspwgan.reports.table1.coverage) and reports its figures over all its objects and
+over those with at least one good reference grasp. An object without one has no grasp to
+cover, yet its samples count in every precision(k), so it lowers the AUC whatever the GAN
+does. The goal's AUC is the first; the second says what is left to the GAN. Needs the trained
+models (`dvc repro evaluate_primitives`):
+
+    python benchmarks/bench_coverage.py
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import typer
+
+from graspwgan.baselines.ranker import load_ranker
+from graspwgan.core.params import Params
+from graspwgan.gan.sampling import load_generator
+from graspwgan.gan.success import rank_samples
+from graspwgan.objects.datasets import load_split
+from graspwgan.reports.coverage import ObjectSets, coverage_metrics
+from graspwgan.reports.table1 import coverage_subset, gan_grasps, reference_grasps
+from graspwgan.scene.depth import object_yaws, render_at_yaws
+from graspwgan.sim.engine import evaluate_trials
+
+
+def object_sets(params: Params, generator, ranker) -> list[ObjectSets]:
+    """The coverage study's objects, ranked by the success ranker, simulated."""
+    cfg = params.evaluate_primitives
+    objects = load_split("primitives", "test")
+    yaws = object_yaws(len(objects), cfg.seed)
+    idx = coverage_subset(len(objects), cfg.coverage_objects)
+    chosen = [objects[i] for i in idx]
+    images = render_at_yaws(chosen, yaws[idx], params.camera)
+    # the stage draws the samples of all test objects in one call: draw them the same way
+    all_images = render_at_yaws(objects, yaws, params.camera)
+    samples = gan_grasps(generator, all_images, cfg.diversity_samples, cfg.seed + 1)[idx]
+    scores = rank_samples(ranker, images, samples)
+    refs = [reference_grasps(o, float(y), params.planner) for o, y in zip(chosen, yaws[idx],
+                                                                          strict=True)]
+    jobs = [(j, g) for j, r in enumerate(refs) for g in r]
+    jobs += [(j, g) for j in range(len(idx)) for g in samples[j]]
+    sim = evaluate_trials([chosen[j] for j, _ in jobs], np.stack([g for _, g in jobs]),
+                          np.array([yaws[idx][j] for j, _ in jobs]), params.simulation,
+                          params.hand, progress=True)
+    ok, start, n_ref = sim["success"].to_numpy(bool), 0, sum(len(r) for r in refs)
+    sets = []
+    for j, r in enumerate(refs):
+        ref_ok, start = ok[start:start + len(r)], start + len(r)
+        lo = n_ref + j * cfg.diversity_samples
+        sets.append(ObjectSets(r, ref_ok, samples[j], ok[lo:lo + cfg.diversity_samples],
+                               scores[j]))
+    return sets
+
+
+def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitives"),
+         ranker: Path = Path("models/success/primitives.pt")) -> None:
+    p = Params.load(params)
+    generator, _ = load_generator(model)
+    sets = object_sets(p, generator, load_ranker(ranker))
+    points = np.asarray(generator.cfg.grasp_points, dtype=np.float64)
+    cfg = p.evaluate_primitives
+    graspable = [o for o in sets if o.reference_ok.any()]
+    for name, part in (("all coverage objects", sets),
+                       ("objects with a good reference grasp", graspable)):
+        m = coverage_metrics(part, points, cfg.coverage_radius, cfg.coverage_angle_deg)
+        n = cfg.diversity_samples
+        print(f"{name} ({len(part)}): AUC {m['auc']:.3f} ranked by the success ranker; "
+              f"all {n}: precision {100 * m[f'precision_at_{n}']:.1f} %, coverage "
+              f"{100 * m[f'coverage_at_{n}']:.1f} %; top 1: precision "
+              f"{100 * m['precision_at_1']:.1f} %")
+    none = [o for o in sets if not o.reference_ok.any()]
+    lifted = sum(int(o.samples_ok.sum()) for o in none)
+    print(f"{len(none)} objects without a good reference grasp: {lifted} of "
+          f"{sum(len(o.samples) for o in none)} of their samples succeed")
+
+
+if __name__ == "__main__":
+    typer.run(main)
