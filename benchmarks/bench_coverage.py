@@ -23,9 +23,8 @@ from graspwgan.gan.sampling import load_generator
 from graspwgan.gan.success import rank_samples
 from graspwgan.objects.datasets import load_split
 from graspwgan.reports.coverage import ObjectSets, coverage_metrics
-from graspwgan.reports.table1 import coverage_subset, gan_grasps, reference_grasps
+from graspwgan.reports.table1 import coverage_sets, gan_grasps
 from graspwgan.scene.depth import object_yaws, render_at_yaws
-from graspwgan.sim.engine import evaluate_trials
 
 
 def object_sets(params: Params, generator, ranker) -> list[ObjectSets]:
@@ -33,28 +32,9 @@ def object_sets(params: Params, generator, ranker) -> list[ObjectSets]:
     cfg = params.evaluate_primitives
     objects = load_split("primitives", "test")
     yaws = object_yaws(len(objects), cfg.seed)
-    idx = coverage_subset(len(objects), cfg.coverage_objects)
-    chosen = [objects[i] for i in idx]
-    images = render_at_yaws(chosen, yaws[idx], params.camera)
-    # the stage draws the samples of all test objects in one call: draw them the same way
-    all_images = render_at_yaws(objects, yaws, params.camera)
-    samples = gan_grasps(generator, all_images, cfg.diversity_samples, cfg.seed + 1)[idx]
-    scores = rank_samples(ranker, images, samples)
-    refs = [reference_grasps(o, float(y), params.planner) for o, y in zip(chosen, yaws[idx],
-                                                                          strict=True)]
-    jobs = [(j, g) for j, r in enumerate(refs) for g in r]
-    jobs += [(j, g) for j in range(len(idx)) for g in samples[j]]
-    sim = evaluate_trials([chosen[j] for j, _ in jobs], np.stack([g for _, g in jobs]),
-                          np.array([yaws[idx][j] for j, _ in jobs]), params.simulation,
-                          params.hand, progress=True)
-    ok, start, n_ref = sim["success"].to_numpy(bool), 0, sum(len(r) for r in refs)
-    sets = []
-    for j, r in enumerate(refs):
-        ref_ok, start = ok[start:start + len(r)], start + len(r)
-        lo = n_ref + j * cfg.diversity_samples
-        sets.append(ObjectSets(r, ref_ok, samples[j], ok[lo:lo + cfg.diversity_samples],
-                               scores[j]))
-    return sets
+    images = render_at_yaws(objects, yaws, params.camera)
+    samples = gan_grasps(generator, images, cfg.diversity_samples, cfg.seed + 1)  # as the stage
+    return coverage_sets(objects, yaws, samples, rank_samples(ranker, images, samples), params)[1]
 
 
 def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitives"),

@@ -332,6 +332,29 @@ def reference_grasps(obj: PrimitiveObject, yaw: float, planner_cfg) -> np.ndarra
     return rotate_grasps_about_z(np.stack(grasps), yaw)
 
 
+def coverage_sets(objects: list[PrimitiveObject], yaws: np.ndarray, samples: np.ndarray,
+                  scores: np.ndarray, params: Params, progress: bool = True
+                  ) -> tuple[np.ndarray, list[ObjectSets]]:
+    """The coverage subset's indices and, for each of its objects, the reference set and the
+    samples, all simulated, with the samples' `scores` (N, n) as the ranking."""
+    idx = coverage_subset(len(objects), params.evaluate_primitives.coverage_objects)
+    refs = [reference_grasps(objects[i], float(yaws[i]), params.planner) for i in idx]
+    jobs = [(i, g) for i, r in zip(idx, refs, strict=True) for g in r]
+    jobs += [(i, g) for i in idx for g in samples[i]]
+    sim = evaluate_trials([objects[i] for i, _ in jobs], np.stack([g for _, g in jobs]),
+                          np.array([yaws[i] for i, _ in jobs]), params.simulation, params.hand,
+                          progress=progress)
+    ok = sim["success"].to_numpy(dtype=bool)
+    n, start, sets = samples.shape[1], 0, []
+    n_ref = sum(len(r) for r in refs)
+    for j, i in enumerate(idx):
+        r = refs[j]
+        ref_ok, start = ok[start:start + len(r)], start + len(r)
+        lo = n_ref + j * n
+        sets.append(ObjectSets(r, ref_ok, samples[i], ok[lo:lo + n], scores[i]))
+    return idx, sets
+
+
 def coverage(objects: list[PrimitiveObject], yaws: np.ndarray, samples: np.ndarray,
              rankings: dict[str, np.ndarray], records: pd.DataFrame, generator, params: Params,
              progress: bool = True) -> dict:
@@ -340,22 +363,7 @@ def coverage(objects: list[PrimitiveObject], yaws: np.ndarray, samples: np.ndarr
     `ranked_`, by the success ranker's (`rankings["success"]`); and the coverage of the two
     baselines' single grasps; on a subset."""
     cfg = params.evaluate_primitives
-    idx = coverage_subset(len(objects), cfg.coverage_objects)
-    refs = [reference_grasps(objects[i], float(yaws[i]), params.planner) for i in idx]
-    jobs = [(i, g) for i, r in zip(idx, refs, strict=True) for g in r]
-    jobs += [(i, g) for i in idx for g in samples[i]]
-    sim = evaluate_trials([objects[i] for i, _ in jobs], np.stack([g for _, g in jobs]),
-                          np.array([yaws[i] for i, _ in jobs]), params.simulation, params.hand,
-                          progress=progress)
-    ok = sim["success"].to_numpy(dtype=bool)
-    sets, start = [], 0
-    n_ref = sum(len(r) for r in refs)
-    for j, i in enumerate(idx):
-        r = refs[j]
-        ref_ok, start = ok[start:start + len(r)], start + len(r)
-        lo = n_ref + j * cfg.diversity_samples
-        sets.append(ObjectSets(r, ref_ok, samples[i], ok[lo:lo + cfg.diversity_samples],
-                               rankings["critic"][i]))
+    idx, sets = coverage_sets(objects, yaws, samples, rankings["critic"], params, progress)
     points = np.asarray(generator.cfg.grasp_points, dtype=np.float64)
     out = coverage_metrics(sets, points, cfg.coverage_radius, cfg.coverage_angle_deg)
     if "success" in rankings:
