@@ -39,7 +39,6 @@ def refine(net: RankerNet, image: np.ndarray, grasps: np.ndarray, steps: int, st
                              .astype(np.float32).copy())
     feats = torch.from_numpy(grasp_features(grasps, net.cfg))
     scale = net.cfg.position_scale
-    out = grasps.copy()
     with torch.no_grad():
         start = net(depth, feats).numpy().copy()
     best = start.copy()
@@ -59,6 +58,7 @@ def refine(net: RankerNet, image: np.ndarray, grasps: np.ndarray, steps: int, st
         best[take] = new[take]
         if not active.any():
             break
+    out = grasps.copy()
     out[:, POS] = feats[:, :3].numpy().astype(np.float64) * scale + np.asarray(
         net.cfg.position_center)
     return out, start, best
@@ -103,10 +103,9 @@ def main(steps: int = 10, step_mm: float = 1.0, params: Path = Path("params.yaml
     print(f"samples that hold: {share(part['success'])} -> {share(part['new_success'])}")
     print(f"samples that survive the pushes: {share(part['disturb_success'])} -> "
           f"{share(part['new_pushes'])}")
-    for name, score in (("original", "before"), ("refined", "after")):
+    for name, score, ok, push in (("original", "before", "success", "disturb_success"),
+                                  ("refined", "after", "new_success", "new_pushes")):
         pick = part.sort_values(["scene", score], ascending=[True, False]).groupby("scene").head(1)
-        ok, push = ("success", "disturb_success") if name == "original" else \
-            ("new_success", "new_pushes")
         print(f"ranker's pick of each image, {name}: holds {share(pick[ok])}, pushes "
               f"{share(pick[push])}")
 

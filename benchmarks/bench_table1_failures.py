@@ -45,8 +45,8 @@ def gan_failures(trials: pd.DataFrame) -> pd.DataFrame:
 
 def outside_labels(trials: pd.DataFrame, labels: pd.DataFrame) -> pd.DataFrame:
     """The GAN's top-1 per grasp type and shape: trials, success, how many fall outside the
-    widths of the training labels of that type and shape (none such: all outside), their
-    success, and the commonest failure."""
+    widths of the training labels of that type and shape (none such: all outside) and how many
+    of those succeed, and the commonest failure."""
     gan = trials[trials["method"] == "gan"]
     rows = []
     for (kind, shape), part in gan.groupby(["grasp_type", "shape"]):
@@ -59,8 +59,7 @@ def outside_labels(trials: pd.DataFrame, labels: pd.DataFrame) -> pd.DataFrame:
                      "label widths (cm)": (f"{100 * held.min():.1f}-{100 * held.max():.1f}"
                                            if len(held) else "none"),
                      "outside": int(out.sum()),
-                     "outside success %": (round(100 * part.loc[out, "success"].mean(), 1)
-                                           if out.any() else float("nan")),
+                     "outside succeed": int(part.loc[out, "success"].sum()),
                      "commonest failure": fails.mode().iat[0] if len(fails) else "-"})
     return pd.DataFrame(rows)
 
@@ -80,10 +79,9 @@ def main(trials: Path = Path("data/evaluation/primitives_trials.parquet"),
     print("\nthe GAN's top-1 by grasp type and shape, against its training labels' widths:")
     table = outside_labels(records, lab)
     print(table.to_string(index=False))
-    out = table["outside"].sum()
-    won = (table["outside"] * table["outside success %"].fillna(0) / 100).round().sum()
+    out, won = table["outside"].sum(), table["outside succeed"].sum()
     print(f"outside the labels' widths: {out} of {table['trials'].sum()} top-1 grasps, "
-          f"{int(won)} of them succeed ({100 * won / max(out, 1):.1f} %)")
+          f"{won} of them succeed ({100 * won / max(out, 1):.1f} %)")
 
 
 if __name__ == "__main__":
