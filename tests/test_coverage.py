@@ -8,7 +8,12 @@ import pytest
 from graspwgan.core.grasp import GRASP_TYPES, make_grasp
 from graspwgan.core.proximity import covers
 from graspwgan.core.rotations import quat_mul
-from graspwgan.reports.coverage import ObjectSets, coverage_metrics, single_grasp_coverage
+from graspwgan.reports.coverage import (
+    ObjectSets,
+    coverage_metrics,
+    pooled_auc,
+    single_grasp_coverage,
+)
 
 POINTS = np.array([[0.0, -0.08, 0.1]] * 3 + [[-0.04, -0.047, 0.06]])  # palm frame, per type
 TOP = np.array([0.0, 1.0, 0.0, 0.0])  # palm turned so its approach axis points down
@@ -63,3 +68,29 @@ def test_a_failed_reference_grasp_is_not_counted_and_one_grasp_covers_only_when_
     assert single_grasp_coverage([obj], one, np.array([False]), POINTS, 0.02, 30) == 0.0
     nan = np.full((1, 11), np.nan)
     assert single_grasp_coverage([obj], nan, np.array([True]), POINTS, 0.02, 30) == 0.0
+
+
+def _graspable_and_hopeless(hopeless_score: float) -> list[ObjectSets]:
+    """One object whose single sample holds and covers its one good grasp; one that nothing
+    holds (no good reference grasp, its sample fails), scored `hopeless_score`."""
+    ref = np.stack([grasp(0.0, PINCH)])
+    good = ObjectSets(ref, np.array([True]), ref.copy(), np.array([True]), np.array([0.9]))
+    none = ObjectSets(ref, np.array([False]), ref.copy(), np.array([False]),
+                      np.array([hopeless_score]))
+    return [good, none]
+
+
+def test_the_pooled_curve_lets_a_calibrated_score_put_a_hopeless_object_last():
+    low = _graspable_and_hopeless(0.1)
+    assert coverage_metrics(low, POINTS, 0.02, 30)["auc"] == pytest.approx(0.5)  # top k of each
+    assert pooled_auc(low, POINTS, 0.02, 30) == pytest.approx(1.0)
+    high = _graspable_and_hopeless(0.95)  # scored above the good one: first, and it fails
+    assert pooled_auc(high, POINTS, 0.02, 30) == pytest.approx(0.5)
+    assert coverage_metrics(high, POINTS, 0.02, 30)["pooled_auc"] == pytest.approx(0.5)
+
+
+def test_tied_scores_are_one_step_whatever_their_order():
+    tied = _graspable_and_hopeless(0.9)
+    swapped = tied[::-1]
+    assert pooled_auc(tied, POINTS, 0.02, 30) == pytest.approx(0.5)
+    assert pooled_auc(swapped, POINTS, 0.02, 30) == pytest.approx(0.5)

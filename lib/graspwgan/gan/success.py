@@ -1,15 +1,15 @@
-"""The success ranker of the GAN's samples: P(firm lift | depth image, grasp), learned from
-the generator's own samples of the training objects, simulated.
+"""The success ranker of the GAN's samples: how likely a grasp is to pass the judge, given the
+depth image, learned from the generator's own samples of the training objects, simulated.
 
 The critic scores how label-like a grasp is, not whether it holds: its pick of 32 samples
 lifted less often than a random sample (docs/gan.md). A generator of many different grasps
 needs a ranker that knows which of them hold, as 6-DOF GraspNet pairs its sampler with an
 evaluator. This one is the discriminative baseline's network (graspwgan.baselines.ranker),
 trained on what it will rank: `samples_per_image` samples of each training object at
-`yaws_per_object` seeded yaws, each simulated under the judge's protocol 1. A share of the
-objects is held out to measure it: ROC AUC, and the success of its pick per image against a
-random sample's (the base rate) and the best pick possible (an image with any sample that
-lifts), under both protocols.
+`yaws_per_object` seeded yaws, each simulated by the judge (protocol 1, then the pushes of
+protocol 2 where `simulation.disturbance` is on). A share of the objects is held out to measure
+it: ROC AUC, and the success of its pick per image against a random sample's (the base rate)
+and the best pick possible (an image with any sample that lifts), under both protocols.
 
 What it learns is `target`: protocol 1's outcome (firm), protocol 2's (pushes), or their mean
 (both), a soft label of 1 for a grasp that also survives the pushes and 1/2 for one that only

@@ -15,6 +15,11 @@ After 6-DOF GraspNet's success–coverage curve, for a hand with fixed postures:
   coverage(k) = share of all good reference grasps covered by a kept sample that succeeded.
   AUC = the area under precision over coverage (steps from coverage 0), at most the final
   coverage; 1 only if every sample succeeds and the good grasps are all covered.
+- **Pooled ranking** (`pooled_auc`): 6-DOF GraspNet's own curve. All objects' samples sorted
+  together by score, highest first; after each distinct score, precision = share of the samples
+  so far that succeed, coverage = share of all good reference grasps covered by them. Only a
+  score calibrated across images (the success ranker's probability) means the same on every
+  object; then an object nothing holds, scored low, comes last and costs no area.
 
 Also per object (then averaged): the grasp types among the successful samples against the
 reference set's good types, the types among all n samples where the reference set has two or
@@ -72,9 +77,42 @@ def coverage_metrics(objects: list[ObjectSets], points_in_palm: np.ndarray, radi
     out = {"auc": float(np.sum(np.asarray(precision) * steps)),
            **{f"coverage_at_{k}": coverage[min(k, n) - 1] for k in (*at, n)},
            **{f"precision_at_{k}": precision[min(k, n) - 1] for k in (*at, n)}}
+    out["pooled_auc"] = pooled_auc(objects, points_in_palm, radius, angle_deg)
     out.update(_type_figures(objects))
     out["reference_good_per_object"] = good / len(objects)
     return out
+
+
+def _first_cover_gains(obj: ObjectSets, cover: np.ndarray) -> np.ndarray:
+    """(n,) good reference grasps each sample covers first, in the object's order by score."""
+    order = np.argsort(-obj.scores, kind="stable")
+    hits = cover[order] & obj.samples_ok[order, None] & obj.reference_ok[None]
+    gains = np.zeros(len(order), dtype=np.int64)
+    first = hits.argmax(axis=0)[hits.any(axis=0)]
+    np.add.at(gains, first, 1)
+    out = np.empty_like(gains)
+    out[order] = gains
+    return out
+
+
+def pooled_auc(objects: list[ObjectSets], points_in_palm: np.ndarray, radius: float,
+               angle_deg: float) -> float:
+    """The area under precision over coverage with every object's samples ranked together
+    (module docstring); tied scores form one step, so the figure does not hang on their
+    order."""
+    gains = np.concatenate([_first_cover_gains(o, covers(o.samples, o.reference,
+                                                          points_in_palm, radius, angle_deg))
+                            for o in objects])
+    scores = np.concatenate([o.scores for o in objects])
+    ok = np.concatenate([o.samples_ok for o in objects])
+    good = sum(int(o.reference_ok.sum()) for o in objects)
+    if not good:
+        return 0.0
+    order = np.argsort(-scores, kind="stable")
+    step_ends = np.flatnonzero(np.append(np.diff(scores[order]) != 0, True))
+    precision = np.cumsum(ok[order])[step_ends] / (step_ends + 1)
+    coverage = np.cumsum(gains[order])[step_ends] / good
+    return float(np.sum(precision * np.diff(np.concatenate([[0.0], coverage]))))
 
 
 def _type_figures(objects: list[ObjectSets]) -> dict[str, float]:

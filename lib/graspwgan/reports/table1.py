@@ -236,8 +236,13 @@ def coverage_markdown(cov: dict | None) -> list[str]:
           f"{100 * cov[f'{pre}precision_at_{k}']:.1f}% |"
           for who, pre in (("critic's", ""), ("ranker's", "ranked_")) if f"{pre}auc" in cov
           for k in sorted({1, 5, n})), "",
-        f"Success–coverage AUC {cov['auc']:.3f} ranked by the critic"
-        + (f", {cov['ranked_auc']:.3f} by the success ranker" if "ranked_auc" in cov else "")
+        f"Success–coverage AUC, the top k of each object: {cov['auc']:.3f} ranked by the "
+        "critic" + (f", {cov['ranked_auc']:.3f} by the success ranker" if "ranked_auc" in cov
+                    else "")
+        + f"; all objects' samples ranked together (6-DOF GraspNet's curve): "
+        f"{cov['pooled_auc']:.3f} by the critic"
+        + (f", {cov['ranked_pooled_auc']:.3f} by the success ranker's probability"
+           if "ranked_pooled_auc" in cov else "")
         + "; successful grasp types per object "
         f"{cov['successful_types_per_object']:.2f} against the reference set's "
         f"{cov['reference_types_per_object']:.2f} (ratio {cov['successful_types_ratio']:.2f}); "
@@ -371,7 +376,8 @@ def coverage(objects: list[PrimitiveObject], yaws: np.ndarray, samples: np.ndarr
                   for o, i in zip(sets, idx, strict=True)]
         figures = coverage_metrics(ranked, points, cfg.coverage_radius, cfg.coverage_angle_deg)
         out.update({f"ranked_{k}": v for k, v in figures.items()
-                    if k == "auc" or k.startswith(("coverage_at_", "precision_at_"))})
+                    if k in ("auc", "pooled_auc")
+                    or k.startswith(("coverage_at_", "precision_at_"))})
     ids = {objects[i].object_id for i in idx}
     for method in ("baseline", "baseline_fitting"):
         rows = records[(records["method"] == method) & records["object_id"].isin(ids)]
