@@ -13,8 +13,9 @@ augment:
     rotations: 16
 train:
   primitives:
-    epochs: 200      # paper: 500. 97,904 rows at ~5,250 samples/s = ~19 s an epoch on 2 CPU
-                     # cores; 500 would be 2.6 h of training alone, 200 (153k generator steps,
-                     # 3.5x the default's) keeps the whole run near 1 h 40 min (docs/benchmarks.md)
+    epochs: 120      # paper: 500. ~98k rows at ~4,200 samples/s (the default recipe at batch
+                     # 128 on 2 CPU cores) = ~23 s an epoch; 500 would be 3.2 h of training
+                     # alone. 120 epochs (~92k generator steps, 1.7x the default's 55k) keep
+                     # the whole run under 2 h (reports/paper/README.md)
     batch_size: 128
-    lr: 1.0e-4
+    lr: 2.0e-4       # the default's (paper: 1e-4): fewer steps than the earlier 200 epochs
