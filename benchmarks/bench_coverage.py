@@ -1,11 +1,13 @@
-"""How much of the success–coverage AUC's gap is the objects nothing holds?
+"""How much of the success–coverage AUC's gap is the objects nothing holds, and how much do
+the figures hang on the coverage radius and angle?
 
 Reruns evaluate_primitives' coverage study (the same test objects, yaws, GAN samples and
 rankings; graspwgan.reports.table1.coverage) and reports its figures over all its objects and
 over those with at least one good reference grasp. An object without one has no grasp to
-cover, yet its samples count in every precision(k), so it lowers the AUC whatever the GAN
-does. The goal's AUC is the first; the second says what is left to the GAN. Needs the trained
-models (`dvc repro evaluate_primitives`):
+cover, yet under the top k of each object its samples count in every precision(k), whatever
+the ranker knows; in the pooled curve (6-DOF GraspNet's) a calibrated score puts them last.
+Then both AUCs over a grid of radii and angles. Needs the trained models (`dvc repro
+evaluate_primitives`):
 
     python benchmarks/bench_coverage.py
 """
@@ -22,7 +24,7 @@ from graspwgan.core.params import Params
 from graspwgan.gan.sampling import load_generator
 from graspwgan.gan.success import rank_samples
 from graspwgan.objects.datasets import load_split
-from graspwgan.reports.coverage import ObjectSets, coverage_metrics
+from graspwgan.reports.coverage import ObjectSets, coverage_metrics, pooled_auc
 from graspwgan.reports.table1 import coverage_sets, gan_grasps
 from graspwgan.scene.depth import object_yaws, render_at_yaws
 
@@ -49,14 +51,22 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitiv
                        ("objects with a good reference grasp", graspable)):
         m = coverage_metrics(part, points, cfg.coverage_radius, cfg.coverage_angle_deg)
         n = cfg.diversity_samples
-        print(f"{name} ({len(part)}): AUC {m['auc']:.3f} ranked by the success ranker; "
+        print(f"{name} ({len(part)}): AUC by the success ranker {m['auc']:.3f} (top k of "
+              f"each object), {m['pooled_auc']:.3f} (pooled); "
               f"all {n}: precision {100 * m[f'precision_at_{n}']:.1f} %, coverage "
               f"{100 * m[f'coverage_at_{n}']:.1f} %; top 1: precision "
               f"{100 * m['precision_at_1']:.1f} %")
     none = [o for o in sets if not o.reference_ok.any()]
     lifted = sum(int(o.samples_ok.sum()) for o in none)
     print(f"{len(none)} objects without a good reference grasp: {lifted} of "
-          f"{sum(len(o.samples) for o in none)} of their samples succeed")
+          f"{sum(len(o.samples) for o in none)} of their samples succeed; the ranker's mean "
+          f"score {np.mean([o.scores.mean() for o in none]):.3f} on them, "
+          f"{np.mean([o.scores.mean() for o in graspable]):.3f} on the others")
+    print("radius, angle: AUC top k of each object / pooled")
+    for radius in (0.01, 0.02, 0.03):
+        print(f"  {100 * radius:.0f} cm: " + ", ".join(
+            f"{angle}° {coverage_metrics(sets, points, radius, angle)['auc']:.3f} / "
+            f"{pooled_auc(sets, points, radius, angle):.3f}" for angle in (15, 30, 45)))
 
 
 if __name__ == "__main__":
