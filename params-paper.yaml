@@ -13,9 +13,9 @@ augment:
     rotations: 16
 train:
   primitives:
-    epochs: 120      # paper: 500. ~98k rows at ~4,200 samples/s (the default recipe at batch
-                     # 128 on 2 CPU cores) = ~23 s an epoch; 500 would be 3.2 h of training
-                     # alone. 120 epochs (~92k generator steps, 1.7x the default's 55k) keep
-                     # the whole run under 2 h (reports/paper/README.md)
+    epochs: 120      # paper: 500. 123,360 rows at 6,952 samples/s (measured, batch 128, 2 CPU
+                     # cores) = ~18 s an epoch; 500 would be 2.5 h of training alone. 120
+                     # epochs (116k batches; the default's 45 epochs: 55k) train in 36 min and
+                     # the whole run took 1 h 18 min (reports/paper/README.md)
     batch_size: 128
     lr: 2.0e-4       # the default's (paper: 1e-4): fewer steps than the earlier 200 epochs
