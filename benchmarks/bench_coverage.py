@@ -24,7 +24,7 @@ from graspwgan.core.params import Params
 from graspwgan.gan.sampling import load_generator
 from graspwgan.gan.success import rank_samples
 from graspwgan.objects.datasets import load_split
-from graspwgan.reports.coverage import ObjectSets, coverage_metrics, pooled_auc
+from graspwgan.reports.coverage import ObjectSets, coverage_metrics
 from graspwgan.reports.table1 import coverage_sets, gan_grasps
 from graspwgan.scene.depth import object_yaws, render_at_yaws
 
@@ -64,9 +64,9 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitiv
           f"{np.mean([o.scores.mean() for o in graspable]):.3f} on the others")
     print("radius, angle: AUC top k of each object / pooled")
     for radius in (0.01, 0.02, 0.03):
+        grid = {angle: coverage_metrics(sets, points, radius, angle) for angle in (15, 30, 45)}
         print(f"  {100 * radius:.0f} cm: " + ", ".join(
-            f"{angle}° {coverage_metrics(sets, points, radius, angle)['auc']:.3f} / "
-            f"{pooled_auc(sets, points, radius, angle):.3f}" for angle in (15, 30, 45)))
+            f"{angle}° {m['auc']:.3f} / {m['pooled_auc']:.3f}" for angle, m in grid.items()))
 
 
 if __name__ == "__main__":

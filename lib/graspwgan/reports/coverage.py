@@ -77,7 +77,7 @@ def coverage_metrics(objects: list[ObjectSets], points_in_palm: np.ndarray, radi
     out = {"auc": float(np.sum(np.asarray(precision) * steps)),
            **{f"coverage_at_{k}": coverage[min(k, n) - 1] for k in (*at, n)},
            **{f"precision_at_{k}": precision[min(k, n) - 1] for k in (*at, n)}}
-    out["pooled_auc"] = pooled_auc(objects, points_in_palm, radius, angle_deg)
+    out["pooled_auc"] = _pooled_auc(objects, covs)
     out.update(_type_figures(objects))
     out["reference_good_per_object"] = good / len(objects)
     return out
@@ -100,9 +100,14 @@ def pooled_auc(objects: list[ObjectSets], points_in_palm: np.ndarray, radius: fl
     """The area under precision over coverage with every object's samples ranked together
     (module docstring); tied scores form one step, so the figure does not hang on their
     order."""
-    gains = np.concatenate([_first_cover_gains(o, covers(o.samples, o.reference,
-                                                          points_in_palm, radius, angle_deg))
-                            for o in objects])
+    return _pooled_auc(objects, [covers(o.samples, o.reference, points_in_palm, radius,
+                                        angle_deg) for o in objects])
+
+
+def _pooled_auc(objects: list[ObjectSets], covs: list[np.ndarray]) -> float:
+    """`pooled_auc` given each object's (n, R) sample-covers-reference matrix."""
+    gains = np.concatenate([_first_cover_gains(o, c)
+                            for o, c in zip(objects, covs, strict=True)])
     scores = np.concatenate([o.scores for o in objects])
     ok = np.concatenate([o.samples_ok for o in objects])
     good = sum(int(o.reference_ok.sum()) for o in objects)
