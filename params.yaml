@@ -268,6 +268,17 @@ label_primitives:      # stage label_primitives: the planner's sim-verified gras
   mode_radius: 0.02  # m; a grasp whose grasp point is this near a kept one of its type ...
   mode_angle_deg: 30.0  # ... and whose palm is turned less than this from it is the same grasp
                      # (the radius and angle of evaluate_primitives' coverage)
+  protocol: firm     # what a candidate must pass to be a label: firm (protocol 1) or pushes
+                     # (protocol 1, then the 6 pushes of protocol 2; needs simulation.disturbance)
+  robust_trials: 0   # modes: each held candidate simulated again at this many jittered poses
+                     # (0: off); it stays a candidate if robust_min_share of them hold too
+                     # (2: every success figure +1-3 points on one seed, docs/gan.md)
+  robust_position: 0.003  # m, sigma per axis of the grasp point's shift (median 4.6 mm: the
+                          # GAN's samples lie a median 4-8 mm from the nearest good grasp of
+                          # their type, `python benchmarks/bench_coverage.py`)
+  robust_angle_deg: 3.0   # degrees, sigma per axis of the palm's turn about the grasp point
+  robust_min_share: 1.0
+  seed: 0            # the jitters: per-candidate streams (seed, candidate index)
 
 label_ycb:             # stage label_ycb: the ranker's top candidates plus plan_ycb's
   top_k: 5           # the ranker's best 5 per training object (paper: GPD pipeline's top grasps)

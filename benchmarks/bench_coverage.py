@@ -6,8 +6,10 @@ rankings; graspwgan.reports.table1.coverage) and reports its figures over all it
 over those with at least one good reference grasp. An object without one has no grasp to
 cover, yet under the top k of each object its samples count in every precision(k), whatever
 the ranker knows; in the pooled curve (6-DOF GraspNet's) a calibrated score puts them last.
-Then both AUCs over a grid of radii and angles. Needs the trained models (`dvc repro
-evaluate_primitives`):
+Then both AUCs over a grid of radii and angles, and how far the samples land from the nearest
+good reference grasp of their type, with their success by that distance (how precisely the
+generator places a grasp: the basis of label_primitives' robust jitter). Needs the trained
+models (`dvc repro evaluate_primitives`):
 
     python benchmarks/bench_coverage.py
 """
@@ -17,10 +19,13 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import typer
 
 from graspwgan.baselines.ranker import load_ranker
+from graspwgan.core.grasp import GRASP_TYPES, grasp_type_index
 from graspwgan.core.params import Params
+from graspwgan.core.proximity import grasp_points, rotation_angles
 from graspwgan.gan.sampling import load_generator
 from graspwgan.gan.success import rank_samples
 from graspwgan.objects.datasets import load_split
@@ -37,6 +42,38 @@ def object_sets(params: Params, generator, ranker) -> list[ObjectSets]:
     images = render_at_yaws(objects, yaws, params.camera)
     samples = gan_grasps(generator, images, cfg.diversity_samples, cfg.seed + 1)  # as the stage
     return coverage_sets(objects, yaws, samples, rank_samples(ranker, images, samples), params)[1]
+
+
+def nearest_good(sets: list[ObjectSets], points: np.ndarray) -> pd.DataFrame:
+    """Per sample with a good reference grasp of its type on its object: the grasp-point
+    distance (m) and palm rotation (degrees) to the nearest one (1 mm weighs as 1 degree),
+    its type and whether it succeeded."""
+    rows = []
+    for o in sets:
+        good = o.reference[o.reference_ok]
+        if not len(good):
+            continue
+        own, ref = grasp_type_index(o.samples), grasp_type_index(good)
+        dist = np.linalg.norm(grasp_points(o.samples, points)[:, None]
+                              - grasp_points(good, points)[None], axis=-1)
+        turn = rotation_angles(o.samples, good)
+        for i in range(len(o.samples)):
+            same = ref == own[i]
+            if same.any():
+                j = np.argmin(np.where(same, dist[i] + 0.001 * turn[i], np.inf))
+                rows.append((GRASP_TYPES[own[i]], dist[i, j], turn[i, j], o.samples_ok[i]))
+    return pd.DataFrame(rows, columns=["grasp_type", "distance", "turn", "success"])
+
+
+def print_precision(sets: list[ObjectSets], points: np.ndarray) -> None:
+    near = nearest_good(sets, points)
+    medians = near.groupby("grasp_type")[["distance", "turn"]].median()
+    print("samples to the nearest good reference grasp of their type, median: " + ", ".join(
+        f"{t} {1000 * r.distance:.1f} mm / {r.turn:.1f}°" for t, r in medians.iterrows()))
+    bins = pd.cut(1000 * near["distance"], [0, 3, 6, 10, 15, 20, np.inf])
+    by_bin = near.groupby(bins, observed=True)["success"].agg(["mean", "size"])
+    print("success by that distance: " + ", ".join(
+        f"{b} mm {100 * r['mean']:.1f} % of {int(r['size'])}" for b, r in by_bin.iterrows()))
 
 
 def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitives"),
@@ -67,6 +104,7 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitiv
         grid = {angle: coverage_metrics(sets, points, radius, angle) for angle in (15, 30, 45)}
         print(f"  {100 * radius:.0f} cm: " + ", ".join(
             f"{angle}° {m['auc']:.3f} / {m['pooled_auc']:.3f}" for angle, m in grid.items()))
+    print_precision(sets, points)
 
 
 if __name__ == "__main__":

@@ -125,3 +125,25 @@ def test_the_paper_recipe_profile_is_the_papers_loss_and_labels(tmp_path):
     assert params.label_ycb.planned_top_k == 0
     assert (params.label_primitives.selection, params.label_primitives.top_k) == ("rank", 2)
     assert all(p == (0.0, 0.0, 0.0) for p in params.model.grasp_points)
+
+
+def _load_changed(tmp_path, changes: dict[str, dict]) -> Params:
+    """The repository params with some keys of some sections changed, loaded."""
+    data = yaml.safe_load(PARAMS.read_text())
+    for section, values in changes.items():
+        data[section].update(values)
+    path = tmp_path / "params.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return Params.load(path)
+
+
+def test_labels_that_must_survive_the_pushes_need_the_pushes(tmp_path):
+    with pytest.raises(ConfigError, match=r"label_primitives.protocol \(pushes\) needs the pushes"):
+        _load_changed(tmp_path, {"label_primitives": {"protocol": "pushes"},
+                                 "simulation": {"disturbance": False},
+                                 "train_success": {"target": "firm"}})
+
+
+def test_robust_labels_need_the_modes_selection(tmp_path):
+    with pytest.raises(ConfigError, match=r"label_primitives.robust_trials \(2\) needs selection"):
+        _load_changed(tmp_path, {"label_primitives": {"robust_trials": 2, "selection": "rank"}})

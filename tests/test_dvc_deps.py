@@ -160,3 +160,11 @@ def test_walk_follows_imports_inside_functions_and_package_faces() -> None:
 def test_bytecode_caches_are_ignored_by_dvc() -> None:
     patterns = (REPO / ".dvcignore").read_text().split()
     assert "__pycache__/" in patterns or "__pycache__" in patterns
+
+
+def test_the_lock_holds_only_stages_of_dvc_yaml() -> None:
+    """DVC keeps a renamed or removed stage's entry in dvc.lock; a stale one misleads a reader
+    of the lock (and `dvc exp show`) about what ran."""
+    locked = yaml.safe_load((REPO / "dvc.lock").read_text())["stages"]
+    stale = set(locked) - set(dvc_stages(REPO / "dvc.yaml"))
+    assert not stale, f"dvc.lock: stages no longer in dvc.yaml: {sorted(stale)}"

@@ -15,6 +15,7 @@ from graspwgan.data.labels import (
     keep_top_k,
     label_set_stats,
     labels_table,
+    passed,
     select_modes,
 )
 
@@ -60,7 +61,9 @@ def _table(per_object: dict[str, list[np.ndarray]]) -> pd.DataFrame:
 
 def test_label_sets_report_types_and_the_share_of_held_grasps_they_cover():
     cfg = PrimitiveLabelConfig(top_k=2, sim_filter=True, selection="modes", mode_radius=0.02,
-                               mode_angle_deg=30.0)
+                               mode_angle_deg=30.0, protocol="firm", robust_trials=0,
+                               robust_position=0.0, robust_angle_deg=0.0,
+                               robust_min_share=1.0, seed=0)
     held = _table({"a": [top_pinch(THREE, 0), top_pinch(THREE, 90), top_pinch(ALL, 0)],
                    "b": [top_pinch(THREE, 0)]})
     modes, ranked = keep_modes(held, cfg, POINTS), keep_top_k(held, 2)
@@ -72,3 +75,10 @@ def test_label_sets_report_types_and_the_share_of_held_grasps_they_cover():
     assert by_modes["held_types_per_object"] == 1.5 and by_modes["objects_with_2_types"] == 1
     # the 90° heading is near the kept pinch (same point and approach axis): covered by both
     assert by_modes["coverage_of_held"] == 1.0 and by_rank["coverage_of_held"] == 0.75
+
+
+def test_a_label_under_the_pushes_protocol_must_also_survive_the_pushes():
+    trials = pd.DataFrame({"success": [True, True, False],
+                           "disturb_success": [True, False, False]})
+    assert passed(trials, "firm").tolist() == [True, True, False]
+    assert passed(trials, "pushes").tolist() == [True, False, False]

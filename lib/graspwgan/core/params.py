@@ -387,11 +387,26 @@ class PrimitiveLabelConfig(LabelConfig):
     diversity: a new grasp type first, then a new approach or place, then a new heading; a
     grasp near a kept one of its type (grasp points within `mode_radius`, palm rotations
     within `mode_angle_deg`) is the same grasp and is not kept (graspwgan.data.labels).
+    `protocol`: what a candidate's trial must pass to count as held: firm (protocol 1) or
+    pushes (protocol 1 and then the 6 pushes of protocol 2). With `robust_trials` > 0 (modes
+    only) a held candidate must also pass at `robust_min_share` of that many poses jittered
+    about its grasp point (graspwgan.data.robustness).
     """
 
     selection: Literal["rank", "modes"]
     mode_radius: float = field(metadata=bounded(gt=0))  # m between grasp points
     mode_angle_deg: float = field(metadata=bounded(gt=0, le=180))
+    protocol: Literal["firm", "pushes"]
+    robust_trials: int = field(metadata=bounded(ge=0))
+    robust_position: float = field(metadata=bounded(ge=0))  # m, sigma per axis
+    robust_angle_deg: float = field(metadata=bounded(ge=0))  # sigma per rotation-vector axis
+    robust_min_share: float = field(metadata=bounded(ge=0, le=1))
+    seed: int = field(metadata=bounded(ge=0))
+
+    def __post_init__(self) -> None:
+        if self.robust_trials and (self.selection != "modes" or not self.sim_filter):
+            raise ConfigError(f"label_primitives.robust_trials ({self.robust_trials}) needs "
+                              "selection: modes and sim_filter: true (set it to 0 otherwise)")
 
 
 @dataclass(frozen=True)
@@ -539,6 +554,10 @@ class Params:
                 raise ConfigError(f"{key} ({servos}) must equal hand.servos "
                                   f"({self.hand.servos}): grasps are placed for the grip of "
                                   "the hand that the trials simulate")
+        labels = self.label_primitives
+        if labels.sim_filter and labels.protocol == "pushes" and not self.simulation.disturbance:
+            raise ConfigError("label_primitives.protocol (pushes) needs the pushes: set "
+                              "simulation.disturbance true or the protocol to firm")
         if self.train_success.target != "firm" and not self.simulation.disturbance:
             raise ConfigError(f"train_success.target ({self.train_success.target}) needs the "
                               "pushes: set simulation.disturbance true or the target to firm")

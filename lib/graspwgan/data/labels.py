@@ -15,6 +15,7 @@ from graspwgan.core.grasp import GRASP_TYPES, grasp_type_index
 from graspwgan.core.params import Params, PrimitiveLabelConfig
 from graspwgan.core.progress import track
 from graspwgan.core.proximity import covers, rotation_angles
+from graspwgan.data.robustness import jittered_trials
 from graspwgan.scene.spec import PrimitiveObject
 from graspwgan.sim.engine import evaluate_trials
 
@@ -70,10 +71,18 @@ def keep_top_k(labels: pd.DataFrame, k: int) -> pd.DataFrame:
     return kept.reset_index(drop=True)
 
 
+def passed(trials: pd.DataFrame, protocol: str) -> np.ndarray:
+    """Which trials held under `protocol`: firm (protocol 1), or pushes (protocol 1 and the
+    6 pushes after it): what a candidate must pass to become a label."""
+    ok = trials["success"].to_numpy(bool)
+    return ok & trials["disturb_success"].to_numpy(bool) if protocol == "pushes" else ok
+
+
 def filter_by_simulation(objects: list[PrimitiveObject], candidates: pd.DataFrame, k: int,
-                         sim_cfg, hand_cfg, progress: bool = True
+                         sim_cfg, hand_cfg, protocol: str = "firm", progress: bool = True
                          ) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """The best `k` candidates of each object that lift it in simulation; and all trials run.
+    """The best `k` candidates of each object that hold in simulation (`passed`); and all
+    trials run.
 
     Candidates are simulated in rank order, in rounds: each round tries, for every object
     still short of `k` successes, its next (k - found) candidates. The planner ranks well, so
@@ -92,7 +101,7 @@ def filter_by_simulation(objects: list[PrimitiveObject], candidates: pd.DataFram
         rows = candidates.loc[[i for _, i in batch]]
         sim = evaluate_trials([by_id[oid] for oid, _ in batch], np.stack(rows["grasp"]), None,
                               sim_cfg, hand_cfg, progress=progress)
-        for (oid, i), ok in zip(batch, sim["success"], strict=True):
+        for (oid, i), ok in zip(batch, passed(sim, protocol), strict=True):
             tried[oid] += 1
             if ok:
                 found[oid].append(i)
@@ -102,17 +111,21 @@ def filter_by_simulation(objects: list[PrimitiveObject], candidates: pd.DataFram
     return keep_top_k(kept, k), pd.concat(trials, ignore_index=True)
 
 
-def filter_stats(trials: pd.DataFrame, kept: pd.DataFrame, n_objects: int) -> dict:
-    """How many simulated candidates passed, by shape and by grasp type; objects left out."""
+def filter_stats(trials: pd.DataFrame, kept: pd.DataFrame, n_objects: int,
+                 protocol: str = "firm") -> dict:
+    """How many simulated candidates passed (`passed`), by shape and by grasp type; objects
+    left out."""
+    trials = trials.assign(held=passed(trials, protocol))
+
     def rates(col: pd.Series) -> dict:
-        grouped = trials.groupby(col)["success"]
+        grouped = trials.groupby(col)["held"]
         return {str(key): {"simulated": int(n), "passed": int(p)}
                 for key, n, p in zip(grouped.size().index, grouped.size(), grouped.sum(),
                                      strict=True)}
 
     names = trials["grasp_type"].map(lambda t: GRASP_TYPES[int(t)])
     return {
-        "simulated": len(trials), "passed": int(trials["success"].sum()),
+        "simulated": len(trials), "passed": int(trials["held"].sum()),
         "objects": n_objects, "objects_without_grasp": n_objects - kept["object_id"].nunique(),
         "by_shape": rates(trials["shape"]), "by_grasp_type": rates(names),
     }
@@ -164,15 +177,33 @@ def keep_modes(held: pd.DataFrame, cfg: PrimitiveLabelConfig, points_in_palm: np
 
 
 def simulate_all(objects: list[PrimitiveObject], candidates: pd.DataFrame, sim_cfg, hand_cfg,
-                 progress: bool = True) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """Every candidate simulated once: the candidates that held, and the trials."""
+                 protocol: str = "firm", progress: bool = True
+                 ) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Every candidate simulated once: the candidates that held (`passed`), and the trials."""
     by_id = {o.object_id: o for o in objects}
     sim = evaluate_trials([by_id[oid] for oid in candidates["object_id"]],
                           np.stack(candidates["grasp"]), None, sim_cfg, hand_cfg,
                           progress=progress)
     trials = sim.assign(candidate=candidates.index.to_numpy(),
                         grasp_type=candidates["grasp_type"].to_numpy())
-    return candidates[sim["success"].to_numpy()], trials
+    return candidates[passed(sim, protocol)], trials
+
+
+def keep_robust(train: list[PrimitiveObject], held: pd.DataFrame, cfg: PrimitiveLabelConfig,
+                points_in_palm: np.ndarray, sim_cfg, hand_cfg) -> tuple[pd.DataFrame, dict]:
+    """The held candidates that pass at `robust_min_share` of their jittered poses too
+    (graspwgan.data.robustness), and what that check did by grasp type."""
+    n = cfg.robust_trials
+    if n == 0 or len(held) == 0:
+        return held, {}
+    trials = jittered_trials(train, held, cfg, points_in_palm, sim_cfg, hand_cfg)
+    share = passed(trials, cfg.protocol).reshape(len(held), n).mean(axis=1)
+    keep = share >= cfg.robust_min_share
+    names = held["grasp_type"].map(lambda t: GRASP_TYPES[int(t)]).to_numpy()
+    by_type = {t: {"held": int((names == t).sum()), "robust": int(keep[names == t].sum())}
+               for t in GRASP_TYPES if (names == t).any()}
+    return held[keep], {"trials": len(trials), "held": len(held), "robust": int(keep.sum()),
+                        "mean_share": float(share.mean()), "by_grasp_type": by_type}
 
 
 def label_set_stats(labels: pd.DataFrame) -> dict:
@@ -208,26 +239,31 @@ def primitive_labels(train: list[PrimitiveObject], params: Params
                      ) -> tuple[pd.DataFrame, dict]:
     """label_primitives: planner candidates of the training objects, `top_k` kept per object:
     the best-ranked, or (`selection: modes`) those spanning the object's modes; with
-    `sim_filter` only those that lift it in simulation. And the filter's and the label sets'
-    statistics (params sections: label_primitives, planner, simulation, hand, model)."""
+    `sim_filter` only those that hold in simulation under `protocol` (and with
+    `robust_trials` at jittered poses too). And the filter's and the label sets' statistics
+    (params sections: label_primitives, planner, simulation, hand, model)."""
     cfg, sim_cfg, hand_cfg = params.label_primitives, params.simulation, params.hand
     points = np.asarray(params.model.grasp_points, dtype=np.float64)
     candidates = require_labels(planner_labels(train, params.planner), "label_primitives",
                                 len(train), "the planner declines every one: wider than "
                                 "every grip, or no training objects")
     stats: dict = {"sim_filter": cfg.sim_filter, "selection": cfg.selection,
-                   "objects": len(train)}
+                   "protocol": cfg.protocol, "objects": len(train)}
     held = None
     if not cfg.sim_filter:
         labels = (keep_modes(candidates, cfg, points) if cfg.selection == "modes"
                   else keep_top_k(candidates, cfg.top_k))
     elif cfg.selection == "modes":
-        held, trials = simulate_all(train, candidates, sim_cfg, hand_cfg)
+        held, trials = simulate_all(train, candidates, sim_cfg, hand_cfg, cfg.protocol)
+        held, robust = keep_robust(train, held, cfg, points, sim_cfg, hand_cfg)
+        if robust:
+            stats["robustness"] = robust
         labels = keep_modes(held, cfg, points)
     else:
-        labels, trials = filter_by_simulation(train, candidates, cfg.top_k, sim_cfg, hand_cfg)
+        labels, trials = filter_by_simulation(train, candidates, cfg.top_k, sim_cfg, hand_cfg,
+                                              cfg.protocol)
     if cfg.sim_filter:
-        stats.update(filter_stats(trials, labels, len(train)))
+        stats.update(filter_stats(trials, labels, len(train), cfg.protocol))
         require_labels(labels, "label_primitives", len(train),
                        f"none of their {len(trials)} simulated planner grasps held")
     stats["label_sets"] = label_set_stats(labels)
