@@ -272,7 +272,7 @@ label_primitives:      # stage label_primitives: the planner's sim-verified gras
                      # (protocol 1, then the 6 pushes of protocol 2; needs simulation.disturbance)
   robust_trials: 0   # modes: each held candidate simulated again at this many jittered poses
                      # (0: off); it stays a candidate if robust_min_share of them hold too
-                     # (2: every success figure +1-3 points on one seed, docs/gan.md)
+                     # (2: no gain over two training seeds, docs/gan.md)
   robust_position: 0.003  # m, sigma per axis of the grasp point's shift (median 4.6 mm: the
                           # GAN's samples lie a median 4-8 mm from the nearest good grasp of
                           # their type, `python benchmarks/bench_coverage.py`)
