@@ -1,3 +1,4 @@
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -106,7 +107,8 @@ def test_non_finite_numbers_are_refused(tmp_path, value):
 
 
 @pytest.mark.parametrize("profile", ["params-paper.yaml", "params-paper-recipe.yaml",
-                                     "params-model-servos.yaml", "params-lift-judge.yaml"])
+                                     "params-paper-modes.yaml", "params-model-servos.yaml",
+                                     "params-lift-judge.yaml"])
 def test_profiles_give_valid_params_through_exp_args(tmp_path, profile):
     args = exp_args(REPO / profile, PARAMS)
     assert args and args[0] == "-S"
@@ -125,6 +127,20 @@ def test_the_paper_recipe_profile_is_the_papers_loss_and_labels(tmp_path):
     assert params.label_ycb.planned_top_k == 0
     assert (params.label_primitives.selection, params.label_primitives.top_k) == ("rank", 2)
     assert all(p == (0.0, 0.0, 0.0) for p in params.model.grasp_points)
+
+
+def test_the_paper_modes_profile_changes_sizes_not_the_recipe(tmp_path):
+    """The profile must read as the default at the paper's training size: the same labels
+    rule, test split and loss, or its Table 1 would not pair with the default's."""
+    merged = tmp_path / "params.yaml"
+    write_profile(PARAMS, read_yaml(REPO / "params-paper-modes.yaml"), merged)
+    params, default = Params.load(merged), Params.load(PARAMS)
+    assert params.prep_primitives.n_train == 6608
+    assert params.label_primitives == default.label_primitives
+    assert params.prep_primitives.n_test_per_shape == default.prep_primitives.n_test_per_shape
+    ours, theirs = params.train["primitives"], default.train["primitives"]
+    assert dataclasses.replace(ours, epochs=0, batch_size=0) == dataclasses.replace(
+        theirs, epochs=0, batch_size=0)
 
 
 def _load_changed(tmp_path, changes: dict[str, dict]) -> Params:
