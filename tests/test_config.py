@@ -109,18 +109,21 @@ def test_non_finite_numbers_are_refused(tmp_path, value):
 @pytest.mark.parametrize("profile", ["params-paper.yaml", "params-paper-recipe.yaml",
                                      "params-paper-modes.yaml", "params-model-servos.yaml",
                                      "params-lift-judge.yaml"])
+def _profile_params(tmp_path, profile: str) -> Params:
+    """The repository params with `profile`'s overrides on top, loaded."""
+    merged = tmp_path / "params.yaml"
+    write_profile(PARAMS, read_yaml(REPO / profile), merged)
+    return Params.load(merged)
+
+
 def test_profiles_give_valid_params_through_exp_args(tmp_path, profile):
     args = exp_args(REPO / profile, PARAMS)
     assert args and args[0] == "-S"
-    merged = tmp_path / "params.yaml"
-    write_profile(PARAMS, read_yaml(REPO / profile), merged)
-    Params.load(merged)
+    _profile_params(tmp_path, profile)
 
 
 def test_the_paper_recipe_profile_is_the_papers_loss_and_labels(tmp_path):
-    merged = tmp_path / "params.yaml"
-    write_profile(PARAMS, read_yaml(REPO / "params-paper-recipe.yaml"), merged)
-    params = Params.load(merged)
+    params = _profile_params(tmp_path, "params-paper-recipe.yaml")
     for train in params.train.values():
         assert (train.frame, train.symmetry, train.init_from) == ("world", "none", "")
         assert train.best_of_many_weight == train.nearest_label_weight == train.ema_decay == 0
@@ -132,9 +135,8 @@ def test_the_paper_recipe_profile_is_the_papers_loss_and_labels(tmp_path):
 def test_the_paper_modes_profile_changes_sizes_not_the_recipe(tmp_path):
     """The profile must read as the default at the paper's training size: the same labels
     rule, test split and loss, or its Table 1 would not pair with the default's."""
-    merged = tmp_path / "params.yaml"
-    write_profile(PARAMS, read_yaml(REPO / "params-paper-modes.yaml"), merged)
-    params, default = Params.load(merged), Params.load(PARAMS)
+    params = _profile_params(tmp_path, "params-paper-modes.yaml")
+    default = Params.load(PARAMS)
     assert params.prep_primitives.n_train == 6608
     assert params.label_primitives == default.label_primitives
     assert params.prep_primitives.n_test_per_shape == default.prep_primitives.n_test_per_shape
