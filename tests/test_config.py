@@ -106,9 +106,6 @@ def test_non_finite_numbers_are_refused(tmp_path, value):
         Params.load(path)
 
 
-@pytest.mark.parametrize("profile", ["params-paper.yaml", "params-paper-recipe.yaml",
-                                     "params-paper-modes.yaml", "params-model-servos.yaml",
-                                     "params-lift-judge.yaml"])
 def _profile_params(tmp_path, profile: str) -> Params:
     """The repository params with `profile`'s overrides on top, loaded."""
     merged = tmp_path / "params.yaml"
@@ -116,6 +113,9 @@ def _profile_params(tmp_path, profile: str) -> Params:
     return Params.load(merged)
 
 
+@pytest.mark.parametrize("profile", ["params-paper.yaml", "params-paper-recipe.yaml",
+                                     "params-paper-modes.yaml", "params-model-servos.yaml",
+                                     "params-lift-judge.yaml"])
 def test_profiles_give_valid_params_through_exp_args(tmp_path, profile):
     args = exp_args(REPO / profile, PARAMS)
     assert args and args[0] == "-S"
