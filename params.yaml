@@ -362,6 +362,9 @@ evaluate_primitives:   # stage evaluate_primitives (Table 1)
                         # candidates are all simulated: success-coverage (docs/gan.md)
   coverage_radius: 0.02  # m between grasp points (Contact-GraspNet's success-coverage radius)
   coverage_angle_deg: 30.0  # between approach axes; and the same grasp type
+  latent_keep: 1.0      # the GAN's latents (its random sample and the diversity samples): the
+                        # share of lowest Jacobian norm of a larger draw kept, per image; 1: z ~
+                        # U[-1,1]^n as trained (docs/gan.md, "Latents off the seams")
 
 evaluate_ycb:          # stage evaluate_ycb (graspwgan.reports.ycb): best of 5 on the test objects
   seed: 0              # scene yaws, GAN latents, fresh GPD candidates

@@ -9,6 +9,11 @@ Two bounds, in the same run as the engine:
   per trial (`mujoco.rollout`), no Python between them: what the physics alone costs.
 
     python benchmarks/bench_simulation.py [--params params.yaml] [--speed-trials 160]
+        [--rounds 1] [--speed-only]
+
+With `--rounds R` the engine (1 and 2 workers) and the replay bound are timed R times,
+alternating, and each figure's median is printed: on a VM whose speed drifts between minutes
+a ratio from one round is not settled.
 """
 
 from __future__ import annotations
@@ -119,25 +124,14 @@ def timed(objs, grasps, sim, hand, workers) -> tuple[pd.DataFrame, float]:
     return df, time.perf_counter() - t0
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--params", default="params.yaml")
-    ap.add_argument("--speed-trials", type=int, default=160)
-    ap.add_argument("--random-trials", type=int, default=100)
-    args = ap.parse_args()
-    hand, sim, objects, pairs = planner_trials(args.params)
-    planned = {o.object_id for o, _ in pairs}
-    no_grasp = [o for o in objects if o.object_id not in planned]
+def speed_round(pairs: list, hand: HandConfig, sim: SimulationConfig, rate: float,
+                both: list[float]) -> dict[str, float]:
+    """One round: the trials on 1 and 2 workers, then their replay on 1 and 2 cores, so that
+    the engine and its bound are timed minutes apart at most; the figures of the round."""
+    n = len(pairs)
     objs, grasps = [o for o, _ in pairs], np.array([g for _, g in pairs])
-
-    rate = step_rate(objs[0], grasps[0], hand, sim)
-    both = list(map_in_processes(_step_rate_job, [(objs[0], grasps[0], hand, sim)] * 2, 2))
-    print(f"bare mj_step, object grasped: {rate:,.0f} steps/s/core alone; "
-          f"{min(both):,.0f} and {max(both):,.0f} with both cores stepping at once")
-
-    n = min(args.speed_trials, len(objs))
-    one, t1 = timed(objs[:n], grasps[:n], sim, hand, 1)
-    two, t2 = timed(objs[:n], grasps[:n], sim, hand, 2)
+    one, t1 = timed(objs, grasps, sim, hand, 1)
+    two, t2 = timed(objs, grasps, sim, hand, 2)
     assert one.equals(two), "1 and 2 workers disagree"
     steps = float(one.sim_time.mean()) / trial_timestep(objs[0], hand)
     bound = rate / steps  # trials/s one core could reach if it only stepped the physics
@@ -145,7 +139,6 @@ def main() -> None:
     print(f"{n} trials, mean {steps:.0f} physics steps a trial: held bound {bound:.1f} trials/s "
           f"on 1 core, {2 * bound:.1f} on 2 (2 x the lone rate), {shared:.1f} on 2 (both cores "
           "stepping at once)")
-    pairs = list(zip(objs[:n], grasps[:n], strict=True))
     lone_s, replayed = replay_seconds((pairs, hand, sim))
     halves = [(pairs[k::2], hand, sim) for k in range(2)]
     both_s = list(map_in_processes(replay_seconds, halves, 2))
@@ -159,6 +152,52 @@ def main() -> None:
           f"({n / t2 / shared:.0%} of the held bound, {n / t2 / replay2:.0%} of the replay "
           f"bound on 2 cores; process start included); speed-up {t1 / t2:.2f}x; records "
           "identical")
+    return {"one": n / t1, "two": n / t2, "replay1": replay, "replay2": replay2,
+            "ratio1": n / t1 / replay, "ratio2": n / t2 / replay2, "speedup": t1 / t2}
+
+
+def print_medians(rounds: list[dict[str, float]]) -> None:
+    """Each figure's median over the rounds and its range: the VM's speed drifts by a fifth
+    between minutes, so one round does not settle a ratio."""
+    names = {"one": "1 worker, trials/s", "two": "2 workers, trials/s",
+             "replay1": "replay bound, 1 core", "replay2": "replay bound, 2 cores",
+             "ratio1": "1 worker / replay bound", "ratio2": "2 workers / replay bound",
+             "speedup": "2 workers / 1 worker"}
+    print(f"\nover {len(rounds)} rounds, median (range):")
+    for key, name in names.items():
+        values = np.array([r[key] for r in rounds])
+        fmt = "{:.0%}" if key.startswith("ratio") else "{:.2f}"
+        print(f"  {name}: {fmt.format(np.median(values))} ({fmt.format(values.min())} to "
+              f"{fmt.format(values.max())})")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--params", default="params.yaml")
+    ap.add_argument("--speed-trials", type=int, default=160)
+    ap.add_argument("--random-trials", type=int, default=100)
+    ap.add_argument("--rounds", type=int, default=1,
+                    help="time the engine and the replay bound this many times, alternating")
+    ap.add_argument("--speed-only", action="store_true",
+                    help="stop after the rates: no full run, success tables or random poses")
+    args = ap.parse_args()
+    hand, sim, objects, pairs = planner_trials(args.params)
+    planned = {o.object_id for o, _ in pairs}
+    no_grasp = [o for o in objects if o.object_id not in planned]
+    objs, grasps = [o for o, _ in pairs], np.array([g for _, g in pairs])
+
+    rate = step_rate(objs[0], grasps[0], hand, sim)
+    both = list(map_in_processes(_step_rate_job, [(objs[0], grasps[0], hand, sim)] * 2, 2))
+    print(f"bare mj_step, object grasped: {rate:,.0f} steps/s/core alone; "
+          f"{min(both):,.0f} and {max(both):,.0f} with both cores stepping at once")
+
+    n = min(args.speed_trials, len(objs))
+    pairs = list(zip(objs[:n], grasps[:n], strict=True))
+    rounds = [speed_round(pairs, hand, sim, rate, both) for _ in range(args.rounds)]
+    if args.rounds > 1:
+        print_medians(rounds)
+    if args.speed_only:
+        return
     full, tf = timed(objs, grasps, sim, hand, 2)
     print(f"all {len(objs)} planner trials on 2 workers: {tf:.1f} s ({len(objs) / tf:.1f}/s); "
           f"3,000 trials extrapolated: {3000 / (len(objs) / tf):.0f} s")

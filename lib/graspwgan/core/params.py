@@ -470,6 +470,8 @@ class EvaluateConfig:
     coverage_objects: int = field(metadata=bounded(ge=0))  # 0: no success–coverage study
     coverage_radius: float = field(metadata=bounded(gt=0))  # m between grasp points
     coverage_angle_deg: float = field(metadata=bounded(gt=0, le=180))  # between approach axes
+    latent_keep: float = field(metadata=bounded(gt=0, le=1))  # the GAN's latents: the share of
+    #   lowest Jacobian norm kept (graspwgan.gan.latents); 1: z ~ U[-1,1]^n as trained
 
 
 @dataclass(frozen=True)

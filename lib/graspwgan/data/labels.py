@@ -111,6 +111,11 @@ def filter_by_simulation(objects: list[PrimitiveObject], candidates: pd.DataFram
     return keep_top_k(kept, k), pd.concat(trials, ignore_index=True)
 
 
+def type_names(grasp_type: pd.Series) -> pd.Series:
+    """The grasp type's name (GRASP_TYPES) of each row's `grasp_type` index."""
+    return grasp_type.map(lambda t: GRASP_TYPES[int(t)])
+
+
 def filter_stats(trials: pd.DataFrame, kept: pd.DataFrame, n_objects: int,
                  protocol: str = "firm") -> dict:
     """How many simulated candidates passed (`passed`), by shape and by grasp type; objects
@@ -123,7 +128,7 @@ def filter_stats(trials: pd.DataFrame, kept: pd.DataFrame, n_objects: int,
                 for key, n, p in zip(grouped.size().index, grouped.size(), grouped.sum(),
                                      strict=True)}
 
-    names = trials["grasp_type"].map(lambda t: GRASP_TYPES[int(t)])
+    names = type_names(trials["grasp_type"])
     return {
         "simulated": len(trials), "passed": int(trials["held"].sum()),
         "objects": n_objects, "objects_without_grasp": n_objects - kept["object_id"].nunique(),
@@ -199,7 +204,7 @@ def keep_robust(train: list[PrimitiveObject], held: pd.DataFrame, cfg: Primitive
     trials = jittered_trials(train, held, cfg, points_in_palm, sim_cfg, hand_cfg)
     share = passed(trials, cfg.protocol).reshape(len(held), n).mean(axis=1)
     keep = share >= cfg.robust_min_share
-    names = held["grasp_type"].map(lambda t: GRASP_TYPES[int(t)]).to_numpy()
+    names = type_names(held["grasp_type"]).to_numpy()
     by_type = {t: {"held": int((names == t).sum()), "robust": int(keep[names == t].sum())}
                for t in GRASP_TYPES if (names == t).any()}
     return held[keep], {"trials": len(trials), "held": len(held), "robust": int(keep.sum()),

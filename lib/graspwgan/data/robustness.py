@@ -20,7 +20,8 @@ from scipy.spatial.transform import Rotation
 
 from graspwgan.core.grasp import POS, QUAT, grasp_type_index
 from graspwgan.core.params import PrimitiveLabelConfig
-from graspwgan.core.rotations import mat_to_quat, quat_canonical, quat_to_mat
+from graspwgan.core.proximity import grasp_points
+from graspwgan.core.rotations import mat_to_quat, quat_to_mat
 from graspwgan.scene.spec import PrimitiveObject
 from graspwgan.sim.engine import evaluate_trials
 
@@ -32,19 +33,18 @@ def jitter(grasps: np.ndarray, points_in_palm: np.ndarray, n: int, position_sigm
     Turned about the grasp point rather than the palm origin, so that a small turn does not
     move the fingers by centimetres. `seeds[i]` seeds grasp i's copies alone: they do not
     depend on which other grasps are jittered beside it."""
-    out = np.repeat(np.asarray(grasps, dtype=np.float64), n, axis=0)
+    grasps = np.asarray(grasps, dtype=np.float64)
+    out = np.repeat(grasps, n, axis=0)
     local = points_in_palm[grasp_type_index(grasps)]
+    points = grasp_points(grasps, points_in_palm)
     for i, grasp in enumerate(grasps):
         rng = np.random.default_rng(list(seeds[i]))
         shift = rng.normal(0.0, position_sigma, (n, 3))
         turns = Rotation.from_rotvec(rng.normal(0.0, np.radians(angle_sigma_deg), (n, 3)))
-        rot = quat_to_mat(grasp[QUAT])
-        point = grasp[POS] + rot @ local[i]
-        for j, turn in enumerate(turns.as_matrix()):
-            new_rot = turn @ rot
-            row = out[i * n + j]
-            row[POS] = point + shift[j] - new_rot @ local[i]
-            row[QUAT] = quat_canonical(mat_to_quat(new_rot))
+        rots = turns.as_matrix() @ quat_to_mat(grasp[QUAT])  # (n, 3, 3)
+        rows = slice(i * n, (i + 1) * n)
+        out[rows, POS] = points[i] + shift - rots @ local[i]
+        out[rows, QUAT] = np.stack([mat_to_quat(r) for r in rots])
     return out
 
 

@@ -20,6 +20,7 @@ from graspwgan.core.errors import GraspwganError, InputFileError, UsageError
 from graspwgan.core.grasp import GRASP_DIM, GRASP_TYPES, QUAT, TYPE
 from graspwgan.core.params import DEPTH_PIXELS
 from graspwgan.core.rotations import quat_canonical
+from graspwgan.gan.latents import pool_size, steady_latents
 from graspwgan.gan.networks import (
     MODEL_FORMAT,
     Critic,
@@ -158,26 +159,34 @@ def load_depth_file(path: str | Path, depth_range: DepthRange) -> np.ndarray:
 
 def sample_grasps(generator: Generator, depth_images: np.ndarray, n_per_image: int = 1,
                   seed: int | None = 0, z: np.ndarray | None = None,
-                  device: str | torch.device = "cpu") -> np.ndarray:
+                  device: str | torch.device = "cpu", keep: float = 1.0) -> np.ndarray:
     """Grasps (B, n, 11) in the contract form (metres, unit q with qw >= 0, type softmax).
 
     `depth_images` are in metres. Without `z`, latents are U[-1,1]^latent_dim from `seed`;
     with `z` ((n, latent_dim) shared by all images, or (B, n, latent_dim)), `n_per_image` is
     taken from it — e.g. a latent grid for the paper's Fig. 3. The grasps come back in the world
     frame: turned by each image's heading when the generator has one (`train.<dataset>.frame`).
+    With `keep` < 1 (and no `z`), each image's latents are the `n` of lowest Jacobian norm of
+    `pool_size(n, keep)` drawn, in draw order (graspwgan.gan.latents): the seams between the
+    generator's modes are left out.
     """
     depth = _depth_tensor(depth_images)
     dim = generator.cfg.latent_dim
     n = n_per_image if z is None else int(np.shape(z)[-2])
     if n < 1:
         raise ValueError(f"n_per_image must be >= 1, got {n}")
-    latents = _latents(len(depth), n, dim, seed, z).reshape(-1, dim)
+    if not 0 < keep <= 1:
+        raise ValueError(f"keep must be in (0, 1], got {keep}")
     generator = generator.to(device).eval()
+    with torch.inference_mode():
+        encoded = generator.encode(depth.to(device))
+    drawn = _latents(len(depth), n if z is not None else pool_size(n, keep), dim, seed, z)
+    latents = steady_latents(generator, encoded, drawn.to(device), n).reshape(-1, dim).cpu()
     heading = torch.from_numpy(generator.frame.headings(depth.numpy())).repeat_interleave(n)
     turn = generator.frame.kind != "world"
     out = torch.empty(len(latents), GRASP_DIM)
     with torch.inference_mode():
-        features = generator.encode(depth.to(device)).repeat_interleave(n, dim=0)
+        features = encoded.repeat_interleave(n, dim=0)
         for start in range(0, len(latents), CHUNK_ROWS):
             sl = slice(start, start + CHUNK_ROWS)
             grasps = generator.decode(latents[sl].to(device), features[sl])

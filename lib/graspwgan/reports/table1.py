@@ -274,9 +274,12 @@ def table1_metrics(records: pd.DataFrame, div: dict) -> dict:
     return out
 
 
-def gan_grasps(generator, images: np.ndarray, n: int, seed: int) -> np.ndarray:
-    """(N, n, 11) one-hot GAN grasps per image from z ~ U[-1,1]^latent_dim, seeded."""
-    return types_to_one_hot(sample_grasps(generator, images, n_per_image=n, seed=seed))
+def gan_grasps(generator, images: np.ndarray, n: int, seed: int, keep: float = 1.0
+               ) -> np.ndarray:
+    """(N, n, 11) one-hot GAN grasps per image from z ~ U[-1,1]^latent_dim, seeded; with
+    `keep` < 1 the latents off the generator's seams (graspwgan.gan.latents)."""
+    return types_to_one_hot(sample_grasps(generator, images, n_per_image=n, seed=seed,
+                                          keep=keep))
 
 
 def evaluate_primitives(objects: list[PrimitiveObject], generator, params: Params,
@@ -290,8 +293,8 @@ def evaluate_primitives(objects: list[PrimitiveObject], generator, params: Param
     cfg = params.evaluate_primitives
     yaws = object_yaws(len(objects), cfg.seed)
     images = render_at_yaws(objects, yaws, params.camera)
-    many = gan_grasps(generator, images, cfg.diversity_samples, cfg.seed + 1)
-    learned = {"gan": gan_grasps(generator, images, 1, cfg.seed)[:, 0]}
+    many = gan_grasps(generator, images, cfg.diversity_samples, cfg.seed + 1, cfg.latent_keep)
+    learned = {"gan": gan_grasps(generator, images, 1, cfg.seed, cfg.latent_keep)[:, 0]}
     rankings: dict[str, np.ndarray] = {}
     if critic is not None:
         rankings["critic"] = sample_scores(critic, generator, images, many, _half_turn(params))
