@@ -59,12 +59,12 @@ def samples_part(params: Params, generator) -> None:
     n = cfg.samples_per_image
     trials = pd.read_parquet("data/evaluation/success_trials.parquet")
     trials = trials.sort_values(["scene", "sample"]).reset_index(drop=True)
-    grasps = types_to_one_hot(sample_grasps(generator, images, n, seed=cfg.seed))
+    z = uniform_latents(len(images), n, generator.cfg.latent_dim, cfg.seed)
+    grasps = types_to_one_hot(sample_grasps(generator, images, z=z.numpy()))
     if not np.allclose(np.stack(trials["grasp"]), grasps.reshape(-1, 11)):
         raise SystemExit("the regenerated samples differ from success_trials.parquet: rerun "
                          "`dvc repro train_success`")
-    j = norms(generator, images, uniform_latents(len(images), n, generator.cfg.latent_dim,
-                                                 cfg.seed))
+    j = norms(generator, images, z)
     ok, pushed = trials["success"].to_numpy(bool), trials["disturb_success"].to_numpy(bool)
     print(f"{len(trials)} samples: {ok.mean():.1%} hold, {pushed.mean():.1%} with the pushes; "
           f"ROC AUC of the lower norm across images {roc_auc(-j.ravel(), ok):.3f}")
