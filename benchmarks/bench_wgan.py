@@ -8,7 +8,8 @@ Synthetic shards shaped like the real ones (random depth images, valid random gr
 written to a temporary directory, or `--shards` trains on real ones (which repeat their
 images: the footprint frame reads each distinct image once); model and train settings come
 from params.yaml (device forced to CPU). Goals: data wait < 10% of training time; >= 100,000
-grasps/s generated on CPU for 1,024 images x 10 in the footprint frame (issue 18).
+grasps/s generated on CPU for 1,024 images x 10 in the footprint frame (issue 18), timed on
+random images and on rendered test primitives (their outlines make the costlier hulls).
 """
 
 from __future__ import annotations
@@ -25,13 +26,15 @@ import torch
 
 from graspwgan.core.config import load_section
 from graspwgan.core.grasp import make_grasp
-from graspwgan.core.params import CameraConfig, ModelConfig, TrainConfig
+from graspwgan.core.params import CameraConfig, ModelConfig, PrimitivesConfig, TrainConfig
 from graspwgan.data.shards import ShardRows, write_shards
 from graspwgan.gan.batches import ShardDataset
 from graspwgan.gan.heading import HeadingFrame
 from graspwgan.gan.networks import DepthRange
 from graspwgan.gan.sampling import sample_grasps
 from graspwgan.gan.trainer import build_state, run_epoch
+from graspwgan.objects.primitives import objects_from_table, sample_primitives
+from graspwgan.scene.depth import object_yaws, render_at_yaws
 
 PAPER_ROWS = 211_000
 
@@ -60,10 +63,22 @@ def bench_training(shards: Path, model: ModelConfig, cfg: TrainConfig, cam: Came
     return run_epoch(state, data, cfg, torch.device("cpu"))
 
 
-def bench_sampling(model: ModelConfig, cam: CameraConfig, rounds: int = 3
-                   ) -> tuple[float, dict[str, list[float]]]:
-    """(median latency in ms of 5 grasps for one image, grasps/s for 1,024 random images x 10
-    in each frame, and headings/s of those images alone, per round; frames alternate)."""
+def rendered_test_images(params: Path, cam: CameraConfig, n: int = 1024) -> np.ndarray:
+    """`n` depth images of the test primitives (each at seeded yaws, in turn): what
+    evaluation feeds the generator. Their hulls are the costly part of the footprint frame
+    (a sphere's outline has up to ~160 vertices; random images' hulls ~16)."""
+    test = sample_primitives(load_section(params, "prep_primitives", PrimitivesConfig))
+    objects = objects_from_table(test[test["split"] == "test"])
+    turns = -(-n // len(objects))
+    chosen = (objects * turns)[:n]
+    return render_at_yaws(chosen, object_yaws(len(chosen), 0), cam)
+
+
+def bench_sampling(model: ModelConfig, cam: CameraConfig, images: dict[str, np.ndarray],
+                   rounds: int = 3) -> tuple[float, dict[str, list[float]]]:
+    """(median latency in ms of 5 grasps for one image; per round, grasps/s for each image
+    set x 10 grasps in each frame and headings/s of the set alone: keys `<set> <frame>`,
+    `<set> headings`); frames and sets alternate within each round."""
     from graspwgan.gan.networks import Generator
 
     depth = DepthRange(cam.near, cam.far)
@@ -75,32 +90,41 @@ def bench_sampling(model: ModelConfig, cam: CameraConfig, rounds: int = 3
         t0 = time.perf_counter()
         sample_grasps(generator, one, 5, seed=i)
         times.append(time.perf_counter() - t0)
-    batch = np.random.default_rng(1).uniform(depth.near, depth.far, (1024, 32, 32))
     frames = {kind: Generator(dataclasses.replace(model, frame=kind), depth, cam).eval()
               for kind in ("world", "footprint")}
-    rates: dict[str, list[float]] = {"world": [], "footprint": [], "headings": []}
+    rates: dict[str, list[float]] = {}
     for r in range(rounds):
-        for kind, gen in frames.items():
-            sample_grasps(gen, batch, 10, seed=r)
+        for name, batch in images.items():
+            for kind, gen in frames.items():
+                sample_grasps(gen, batch, 10, seed=r)
+                t0 = time.perf_counter()
+                sample_grasps(gen, batch, 10, seed=r)
+                rates.setdefault(f"{name} {kind}", []).append(
+                    len(batch) * 10 / (time.perf_counter() - t0))
             t0 = time.perf_counter()
-            sample_grasps(gen, batch, 10, seed=r)
-            rates[kind].append(1024 * 10 / (time.perf_counter() - t0))
-        t0 = time.perf_counter()
-        frames["footprint"].frame.headings(batch)
-        rates["headings"].append(1024 / (time.perf_counter() - t0))
+            frames["footprint"].frame.headings(batch)
+            rates.setdefault(f"{name} headings", []).append(
+                len(batch) / (time.perf_counter() - t0))
     return 1e3 * statistics.median(times), rates
 
 
-def report_generation(model: ModelConfig, cam: CameraConfig) -> None:
-    """Print `bench_sampling`'s figures."""
-    latency, rates = bench_sampling(model, cam)
+def report_generation(model: ModelConfig, cam: CameraConfig, params: Path) -> None:
+    """Print `bench_sampling`'s figures for 1,024 random images and 1,024 rendered test
+    primitives."""
+    depth = DepthRange(cam.near, cam.far)
+    images = {"random": np.random.default_rng(1).uniform(depth.near, depth.far, (1024, 32, 32)),
+              "rendered": rendered_test_images(params, cam)}
+    latency, rates = bench_sampling(model, cam, images)
     print(f"generation: 5 grasps for one image {latency:.2f} ms (median of 50), "
           f"{model.frame} frame")
-    for kind in ("world", "footprint"):
-        print(f"generation, 1,024 random images x 10 grasps, {kind} frame: "
-              + ", ".join(f"{r:,.0f}" for r in rates[kind]) + " grasps/s (goal >= 100,000)")
-    print("footprint headings of those 1,024 images alone: "
-          + ", ".join(f"{r:,.0f}" for r in rates["headings"]) + " images/s")
+    labels = {"random": "1,024 random images", "rendered": "1,024 rendered test primitives"}
+    for name, label in labels.items():
+        for kind in ("world", "footprint"):
+            print(f"generation, {label} x 10 grasps, {kind} frame: "
+                  + ", ".join(f"{r:,.0f}" for r in rates[f"{name} {kind}"])
+                  + " grasps/s (goal >= 100,000)")
+        print(f"footprint headings of those {label} alone: "
+              + ", ".join(f"{r:,.0f}" for r in rates[f"{name} headings"]) + " images/s")
 
 
 def main() -> None:
@@ -124,7 +148,7 @@ def main() -> None:
         cfg = dataclasses.replace(cfg, batch_size=args.batch_size)
     cam = load_section(args.params, "camera", CameraConfig)
     if args.generation_only:
-        report_generation(model, cam)
+        report_generation(model, cam, args.params)
         return
     with tempfile.TemporaryDirectory() as tmp:
         shards = args.shards or Path(tmp) / "bench"
@@ -138,7 +162,7 @@ def main() -> None:
                   f"{100 * m['data_wait_fraction']:.1f}% (goal < 10%); paper-scale epoch "
                   f"({PAPER_ROWS} rows) ≈ {PAPER_ROWS / m['samples_per_s']:.0f} s, "
                   f"500 epochs ≈ {500 * PAPER_ROWS / m['samples_per_s'] / 3600:.1f} h")
-    report_generation(model, cam)
+    report_generation(model, cam, args.params)
 
 
 if __name__ == "__main__":

@@ -208,3 +208,25 @@ def test_a_grasp_and_its_half_turned_twin_share_one_representative() -> None:
     is_self = torch.isclose(rep, g).all(1)
     assert is_self.any() and (~is_self).any()
     assert torch.allclose(rep[~is_self], twin[~is_self])
+
+
+def test_rectangles_by_hull_size_are_those_of_all_hulls_padded_together() -> None:
+    """Padding hulls in size classes (a sphere's outline: ~160 vertices, a box's: 6) picks the
+    same rectangle, and flags the same near-ties, as padding every hull to the largest."""
+    from graspwgan.gan.heading import _min_area_angles, _min_area_angles_by_size
+    from graspwgan.gan.hulls import convex_hulls, pad_by_group
+
+    rng = np.random.default_rng(11)
+    sizes = rng.choice([3, 5, 8, 20, 60, 200], size=300)
+    clouds = [rng.normal(size=(n, 2)) * rng.uniform(0.01, 0.1, 2) for n in sizes]
+    circle = np.c_[np.cos(np.linspace(0, 2 * np.pi, 160, endpoint=False)),
+                   np.sin(np.linspace(0, 2 * np.pi, 160, endpoint=False))] * 0.05
+    square = np.array([[0.0, 0.0], [0.04, 0.0], [0.04, 0.04], [0.0, 0.04]])
+    clouds += [circle, square, np.zeros((0, 2))]
+    group = np.repeat(np.arange(len(clouds)), [len(c) for c in clouds])
+    vertices, hull_of = convex_hulls(np.vstack(clouds), group, len(clouds))
+    by_size = _min_area_angles_by_size(vertices, hull_of, len(clouds))
+    together = _min_area_angles(*pad_by_group(vertices, hull_of, len(clouds)))
+    assert len(np.unique(np.bincount(hull_of, minlength=len(clouds)))) > 10  # many classes
+    assert np.array_equal(by_size[0], together[0]) and np.array_equal(by_size[1], together[1])
+    assert by_size[1][-3] and by_size[1][-2]  # the circle's and the square's ties are flagged

@@ -15,7 +15,7 @@ around the back-projected object points (table points dropped), seen from above.
 the hull edges lie on the box's edges, so this is exact up to the pixel sampling. Of the 50
 default test boxes, 39 are within 0.1°, 48 within 5°, the other two 7° and 15° off (the latter
 3.8 x 3.4 cm); a 9 x 5 cm box over a full turn: median 0°, at most 5° (tests/test_heading.py).
-About 0.15 ms a distinct image on one core, all images at once (graspwgan.gan.hulls). For
+About 0.06 ms a distinct image on one core, all images at once (graspwgan.gan.hulls). For
 round footprints it is arbitrary but harmless: their grasps are symmetric about z. It is
 defined modulo π, so an asymmetric object's grasps jump by a half turn in this frame where
 its heading wraps: YCB objects stay in the world frame.
@@ -108,7 +108,7 @@ def _long_side_angles(depth: np.ndarray, cam: CameraConfig, table_margin: float
     along_ray = metres[image, pixel]
     xy = origin[:2] + dirs[pixel, :2] * along_ray[:, None]  # exactly object_points' x, y
     vertices, hull_image = convex_hulls(xy, image, len(depth))
-    angles, tie = _min_area_angles(*pad_by_group(vertices, hull_image, len(depth)))
+    angles, tie = _min_area_angles_by_size(vertices, hull_image, len(depth))
     if tie.any():
         angles[tie] = _qhull_angles(depth[tie], cam, table_margin)
     return angles
@@ -137,6 +137,27 @@ def _long_side_angle(xy: np.ndarray) -> float:
     best = int(np.argmin(length * width))
     angle = candidates[best] + (np.pi / 2 if width[best] > length[best] else 0.0)
     return float(angle % np.pi)
+
+
+def _min_area_angles_by_size(vertices: np.ndarray, hull_image: np.ndarray, n_images: int
+                             ) -> tuple[np.ndarray, np.ndarray]:
+    """`_min_area_angles` of every image's hull (`convex_hulls`' output), the hulls padded in
+    classes of similar vertex count (steps of √2) rather than all to the largest.
+
+    The work is hulls × vertices²: a rendered sphere or lying cylinder has up to ~160 hull
+    vertices where a box has 6–8, and padding all of 1,024 rendered test primitives to the
+    largest was 13 times the work of each to its own size (2.1 M vertex pairs against 27.5 M)."""
+    size = np.bincount(hull_image, minlength=n_images)
+    size_class = np.ceil(2 * np.log2(np.maximum(size, 2))).astype(np.int64)
+    angles, tie = np.zeros(n_images), np.zeros(n_images, dtype=bool)
+    rank = np.empty(n_images, dtype=np.int64)
+    for c in np.unique(size_class):
+        members = np.flatnonzero(size_class == c)
+        rank[members] = np.arange(len(members))
+        picked = size_class[hull_image] == c
+        padded = pad_by_group(vertices[picked], rank[hull_image[picked]], len(members))
+        angles[members], tie[members] = _min_area_angles(*padded)
+    return angles, tie
 
 
 def _min_area_angles(hull: np.ndarray, size: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

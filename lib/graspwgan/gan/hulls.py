@@ -9,6 +9,8 @@ together on the rest, exactly, in float64: its vertices are Qhull's, from anothe
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 
@@ -22,19 +24,33 @@ def surely_inside_octagon(x: np.ndarray, y: np.ndarray, keep: np.ndarray,
     (a 32 x 32 image holds ~60 object points, most of them on its outline)."""
     away = (~keep) * np.float32(1e30)  # np.where on a scattered mask is ten times slower
     rows = np.arange(len(x))[:, None]
-    corner = np.stack([(x - away).argmax(1), (x + y - away).argmax(1), (y - away).argmax(1),
-                       (y - x - away).argmax(1), (x + away).argmin(1), (x + y + away).argmin(1),
-                       (y + away).argmin(1), (y - x + away).argmin(1)], 1)
+    diag, anti = x + y, y - x
+    corner = np.stack([(x - away).argmax(1), (diag - away).argmax(1), (y - away).argmax(1),
+                       (anti - away).argmax(1), (x + away).argmin(1), (diag + away).argmin(1),
+                       (y + away).argmin(1), (anti + away).argmin(1)], 1)
     cx, cy = x[rows, corner], y[rows, corner]                      # (B, 8), counter-clockwise
     u, v = np.roll(cx, -1, axis=1) - cx, np.roll(cy, -1, axis=1) - cy
     margin = 1e-5 * max(1.0, reach) * (np.abs(u) + np.abs(v))  # float32: ~1e-7 relative
-    inside = np.ones(x.shape, dtype=bool)
+    # u × (p − c) > margin as u × p > margin + u × c: two products a point instead of four;
+    # either form rounds by ~1e-7 relative, well inside the margin. A corner found twice
+    # (u = 0) tests nothing.
+    threshold = np.where(margin > 0, margin + (u * cy - v * cx), -np.inf).astype(np.float32)
+    inside = keep & (margin > 0).any(axis=1, keepdims=True)
     for k in range(8):
-        if not margin[:, k].any():
-            continue
-        cross = u[:, k:k + 1] * (y - cy[:, k:k + 1]) - v[:, k:k + 1] * (x - cx[:, k:k + 1])
-        inside &= (cross > margin[:, k:k + 1]) | (margin[:, k:k + 1] == 0)  # a corner twice
-    return inside & keep & (margin > 0).any(axis=1, keepdims=True)
+        if margin[:, k].any():
+            inside &= u[:, k:k + 1] * y - v[:, k:k + 1] * x > threshold[:, k:k + 1]
+    return inside
+
+
+class _Segments(NamedTuple):
+    """Hull edges found so far, p → q, and the set of each; coordinates as separate arrays
+    (gathers and arithmetic on 1-D arrays are about twice as fast as on rows of (K, 2))."""
+
+    group: np.ndarray
+    px: np.ndarray
+    py: np.ndarray
+    qx: np.ndarray
+    qy: np.ndarray
 
 
 def convex_hulls(xy: np.ndarray, group: np.ndarray, n_groups: int
@@ -50,18 +66,20 @@ def convex_hulls(xy: np.ndarray, group: np.ndarray, n_groups: int
         return np.zeros((0, 2)), np.zeros(0, dtype=np.int64)
     left, right = _extreme(xy, group, n_groups, 1.0), _extreme(xy, group, n_groups, -1.0)
     present = np.flatnonzero(left >= 0)
-    seg_group = np.repeat(present, 2)                           # lower chain, then upper
-    seg_p = xy[np.stack([left[present], right[present]], 1).ravel()]
-    seg_q = xy[np.stack([right[present], left[present]], 1).ravel()]
+    p_index = np.stack([left[present], right[present]], 1).ravel()  # lower chain, then upper
+    q_index = np.stack([right[present], left[present]], 1).ravel()
+    x, y = np.ascontiguousarray(xy[:, 0]), np.ascontiguousarray(xy[:, 1])
+    segs = _Segments(np.repeat(present, 2), x[p_index], y[p_index], x[q_index], y[q_index])
     rank = np.full(n_groups, -1)
     rank[present] = np.arange(len(present))
     lower = 2 * rank[group]
-    side = _cross(seg_q[lower] - seg_p[lower], xy - seg_p[lower])
+    px, py = segs.px[lower], segs.py[lower]
+    side = (segs.qx[lower] - px) * (y - py) - (segs.qy[lower] - py) * (x - px)
     outside = side != 0
-    point, seg = xy[outside], lower[outside] + (side[outside] > 0)
-    while len(point):
-        seg_group, seg_p, seg_q, point, seg = _split(seg_group, seg_p, seg_q, point, seg)
-    return seg_p, seg_group
+    x, y, seg = x[outside], y[outside], lower[outside] + (side[outside] > 0)
+    while len(x):
+        segs, x, y, seg = _split(segs, x, y, seg)
+    return np.stack([segs.px, segs.py], 1), segs.group
 
 
 def _extreme(xy: np.ndarray, group: np.ndarray, n_groups: int, sign: float) -> np.ndarray:
@@ -80,36 +98,34 @@ def _extreme(xy: np.ndarray, group: np.ndarray, n_groups: int, sign: float) -> n
     return index
 
 
-def _split(seg_group: np.ndarray, seg_p: np.ndarray, seg_q: np.ndarray, point: np.ndarray,
-           seg: np.ndarray) -> tuple[np.ndarray, ...]:
-    """One QuickHull step: every edge with points outside it becomes two, through the
-    farthest; the points outside the two new edges go with them, the rest are dropped."""
-    distance = -_cross(seg_q[seg] - seg_p[seg], point - seg_p[seg])
-    farthest = np.full(len(seg_p), -np.inf)
+def _split(segs: _Segments, x: np.ndarray, y: np.ndarray, seg: np.ndarray
+           ) -> tuple[_Segments, np.ndarray, np.ndarray, np.ndarray]:
+    """One QuickHull step: every edge with points (x, y) outside it (`seg`: which edge)
+    becomes two, through the farthest; the points outside the two new edges go with them, the
+    rest are dropped. Each side test is u × v = ux·vy − uy·vx, in that order, in float64."""
+    px, py, qx, qy = segs.px[seg], segs.py[seg], segs.qx[seg], segs.qy[seg]
+    dx, dy = x - px, y - py
+    distance = -((qx - px) * dy - (qy - py) * dx)
+    farthest = np.full(len(segs.px), -np.inf)
     np.maximum.at(farthest, seg, distance)
     at_max = np.flatnonzero(distance == farthest[seg])
-    segs, first = np.unique(seg[at_max], return_index=True)
-    apex = np.zeros_like(seg_p)
-    apex[segs] = point[at_max[first]]
+    hit, first = np.unique(seg[at_max], return_index=True)
+    apex_x, apex_y = np.zeros(len(segs.px)), np.zeros(len(segs.px))
+    apex_x[hit], apex_y[hit] = x[at_max[first]], y[at_max[first]]
     splits = np.isfinite(farthest)
     start = np.cumsum(1 + splits) - (1 + splits)
-    n_new = int(start[-1] + 1 + splits[-1])
-    new_p, new_q = np.empty((n_new, 2)), np.empty((n_new, 2))
-    new_p[start], new_q[start] = seg_p, np.where(splits[:, None], apex, seg_q)
-    new_p[start[splits] + 1], new_q[start[splits] + 1] = apex[splits], seg_q[splits]
-    new_group = np.empty(n_new, dtype=seg_group.dtype)
-    new_group[start], new_group[start[splits] + 1] = seg_group, seg_group[splits]
-    a = apex[seg]
-    first_half = _cross(a - seg_p[seg], point - seg_p[seg]) < 0
-    second_half = ~first_half & (_cross(seg_q[seg] - a, point - a) < 0)
+    second = start[splits] + 1
+    new = _Segments(*(np.empty(int(start[-1] + 1 + splits[-1]), dtype=a.dtype) for a in segs))
+    for column, old, apex in ((new.group, segs.group, segs.group), (new.px, segs.px, apex_x),
+                              (new.py, segs.py, apex_y)):
+        column[start], column[second] = old, apex[splits]
+    for column, old, apex in ((new.qx, segs.qx, apex_x), (new.qy, segs.qy, apex_y)):
+        column[start], column[second] = np.where(splits, apex, old), old[splits]
+    ax, ay = apex_x[seg], apex_y[seg]
+    first_half = (ax - px) * dy - (ay - py) * dx < 0
+    second_half = ~first_half & ((qx - ax) * (y - ay) - (qy - ay) * (x - ax) < 0)
     kept = first_half | second_half
-    return (new_group, new_p, new_q, point[kept],
-            start[seg[kept]] + second_half[kept])
-
-
-def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """z of u × v for rows of 2-vectors: > 0 where v turns left of u."""
-    return u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+    return new, x[kept], y[kept], start[seg[kept]] + second_half[kept]
 
 
 def pad_by_group(vertices: np.ndarray, group: np.ndarray, n_groups: int
