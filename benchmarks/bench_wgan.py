@@ -67,8 +67,8 @@ def rendered_test_images(params: Path, cam: CameraConfig, n: int = 1024) -> np.n
     """`n` depth images of the test primitives (each at seeded yaws, in turn): what
     evaluation feeds the generator. Their hulls are the costly part of the footprint frame
     (a sphere's outline has up to ~160 vertices; random images' hulls ~16)."""
-    test = sample_primitives(load_section(params, "prep_primitives", PrimitivesConfig))
-    objects = objects_from_table(test[test["split"] == "test"])
+    table = sample_primitives(load_section(params, "prep_primitives", PrimitivesConfig))
+    objects = objects_from_table(table[table["split"] == "test"])
     turns = -(-n // len(objects))
     chosen = (objects * turns)[:n]
     return render_at_yaws(chosen, object_yaws(len(chosen), 0), cam)
