@@ -1,12 +1,15 @@
-"""Would folding the generator's batch norms into its layers speed up generation, and at what
-cost to the results? (issue 18: >= 100,000 grasps/s in the footprint frame.)
+"""Would folding the generator's batch norms into its layers, or running its convolutions
+channels-last, speed up generation, and at what cost to the results? (issue 18: >= 100,000
+grasps/s in the footprint frame.)
 
 In eval mode each batch norm is an affine map, so it can be folded into the convolution or
-linear layer before it: the same function, other float rounding. On the trained primitives
-generator (`dvc repro train@primitives`) and Table 1's 600 test objects at their seeded yaws
-this prints how far the samples move, whether any of Table 1's GAN trials (the random
-sample, both protocols) change outcome, and grasps/s of both generators alternated on 1,024
-random images and 1,024 rendered test primitives, x 10 grasps:
+linear layer before it: the same function, other float rounding. Channels-last (NHWC) memory
+lets oneDNN pick other convolution kernels: again the same function, other rounding. On the
+trained primitives generator (`dvc repro train@primitives`) and Table 1's 600 test objects at
+their seeded yaws this prints, for each variant, how far the samples move, whether any of
+Table 1's GAN trials (the random sample, both protocols) change outcome, and grasps/s of all
+variants alternated on 1,024 random images and 1,024 rendered test primitives, x 10 grasps,
+in the footprint frame and in the world frame (the generator alone):
 
     python benchmarks/bench_bn_fold.py [--rounds 5] [--no-trials]
 """
@@ -14,10 +17,12 @@ random images and 1,024 rendered test primitives, x 10 grasps:
 from __future__ import annotations
 
 import copy
+import dataclasses
 import statistics
 import time
 
 import numpy as np
+import pandas as pd
 import torch
 import typer
 from torch import nn
@@ -62,6 +67,31 @@ def folded_generator(generator: Generator) -> Generator:
     return folded.eval()
 
 
+class _ChannelsLast(nn.Module):
+    """A convolution stack run on channels-last (NHWC) tensors."""
+
+    def __init__(self, net: nn.Sequential) -> None:
+        super().__init__()
+        self.net = net.to(memory_format=torch.channels_last)
+
+    def forward(self, image: torch.Tensor) -> torch.Tensor:
+        return self.net(image.contiguous(memory_format=torch.channels_last))
+
+
+def channels_last_generator(generator: Generator) -> Generator:
+    """A copy of `generator` whose encoder runs channels-last."""
+    out = copy.deepcopy(generator)
+    out.encoder.net = _ChannelsLast(out.encoder.net)
+    return out.eval()
+
+
+def in_world_frame(generator: Generator) -> Generator:
+    """A copy that reads no heading: the generator's own time."""
+    out = copy.deepcopy(generator)
+    out.frame = dataclasses.replace(out.frame, kind="world")
+    return out
+
+
 def rates(generators: dict[str, Generator], batch: np.ndarray, rounds: int
           ) -> dict[str, list[float]]:
     """Grasps/s of each generator for `batch` x 10, alternating, `rounds` times."""
@@ -79,37 +109,50 @@ def main(rounds: int = 5, trials: bool = True, threads: int = 2) -> None:
     torch.set_num_threads(threads)
     params = Params.load("params.yaml")
     generator, _ = load_generator("models/primitives")
-    folded = folded_generator(generator)
+    variants = {"batch norms": generator, "folded": folded_generator(generator),
+                "channels-last": channels_last_generator(generator),
+                "folded, channels-last": channels_last_generator(folded_generator(generator))}
     objects = load_split("primitives", "test")
     cfg = params.evaluate_primitives
     yaws = object_yaws(len(objects), cfg.seed)
     images = render_at_yaws(objects, yaws, params.camera)
-    many = [sample_grasps(g, images, cfg.diversity_samples, seed=cfg.seed + 1)
-            for g in (generator, folded)]
-    moved = np.abs(many[0] - many[1])
-    changed = int((many[0][..., 7:].argmax(-1) != many[1][..., 7:].argmax(-1)).sum())
-    print(f"{many[0].shape[0] * many[0].shape[1]:,} samples: positions move <= "
-          f"{1e6 * moved[..., :3].max():.0f} um, quaternions <= {moved[..., 3:7].max():.1e}, "
-          f"{changed} change type")
-    if trials:
-        picks = [gan_grasps(g, images, 1, cfg.seed)[:, 0] for g in (generator, folded)]
-        runs = [evaluate_trials(objects, p, yaws, params.simulation, params.hand)
-                for p in picks]
-        same = ((runs[0].success.values == runs[1].success.values)
-                & (runs[0].disturb_success.values == runs[1].disturb_success.values))
-        print(f"Table 1's GAN random sample: {int(same.sum())} of {len(same)} trials with the "
-              f"same outcome under both protocols; success {runs[0].success.mean():.1%} and "
-              f"{runs[1].success.mean():.1%}")
+    reference = sample_grasps(generator, images, cfg.diversity_samples, seed=cfg.seed + 1)
+    base_runs = None
+    for name, gen in list(variants.items())[1:]:
+        many = sample_grasps(gen, images, cfg.diversity_samples, seed=cfg.seed + 1)
+        moved = np.abs(many - reference)
+        changed = int((many[..., 7:].argmax(-1) != reference[..., 7:].argmax(-1)).sum())
+        print(f"{name}: {many.shape[0] * many.shape[1]:,} samples' positions move <= "
+              f"{1e6 * moved[..., :3].max():.0f} um, quaternions <= "
+              f"{moved[..., 3:7].max():.1e}, {changed} change type")
+        if trials:
+            if base_runs is None:
+                base_runs = _trials(generator, objects, yaws, images, params)
+            runs = _trials(gen, objects, yaws, images, params)
+            same = ((runs.success.values == base_runs.success.values)
+                    & (runs.disturb_success.values == base_runs.disturb_success.values))
+            print(f"  Table 1's GAN random sample: {int(same.sum())} of {len(same)} trials "
+                  f"with the same outcome under both protocols; success "
+                  f"{base_runs.success.mean():.1%} and {runs.success.mean():.1%}")
     rng = np.random.default_rng(1)
     batches = {"1,024 random images": rng.uniform(params.camera.near, params.camera.far,
                                                   (1024, 32, 32)),
                "1,024 rendered test primitives": np.concatenate([images, render_at_yaws(
                    objects, object_yaws(len(objects), cfg.seed + 1), params.camera)])[:1024]}
     for label, batch in batches.items():
-        timed = rates({"batch norms": generator, "folded": folded}, batch, rounds)
-        print(f"{label} x 10, {generator.frame.kind} frame: " + "; ".join(
-            f"{k} {statistics.median(v):,.0f} grasps/s ({min(v):,.0f}-{max(v):,.0f})"
-            for k, v in timed.items()))
+        for frame, gens in (("footprint", variants),
+                            ("world", {k: in_world_frame(g) for k, g in variants.items()})):
+            timed = rates(gens, batch, rounds)
+            print(f"{label} x 10, {frame} frame: " + "; ".join(
+                f"{k} {statistics.median(v):,.0f} grasps/s ({min(v):,.0f}-{max(v):,.0f})"
+                for k, v in timed.items()))
+
+
+def _trials(generator: Generator, objects: list, yaws: np.ndarray, images: np.ndarray,
+            params: Params) -> pd.DataFrame:
+    """Table 1's GAN random sample of `generator`, simulated."""
+    picks = gan_grasps(generator, images, 1, params.evaluate_primitives.seed)[:, 0]
+    return evaluate_trials(objects, picks, yaws, params.simulation, params.hand)
 
 
 if __name__ == "__main__":
