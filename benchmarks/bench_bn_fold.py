@@ -19,12 +19,13 @@ from __future__ import annotations
 import copy
 import dataclasses
 import statistics
-import time
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import torch
 import typer
+from bench_wgan import generation_images, grasps_per_s  # benchmarks/ is the script's path
 from torch import nn
 
 from graspwgan.core.params import Params
@@ -34,6 +35,8 @@ from graspwgan.objects.datasets import load_split
 from graspwgan.reports.table1 import gan_grasps
 from graspwgan.scene.depth import object_yaws, render_at_yaws
 from graspwgan.sim.engine import evaluate_trials
+
+PARAMS = Path("params.yaml")
 
 
 def _folded_layer(layer: nn.Conv2d | nn.Linear, norm: nn.BatchNorm1d | nn.BatchNorm2d
@@ -98,16 +101,13 @@ def rates(generators: dict[str, Generator], batch: np.ndarray, rounds: int
     out: dict[str, list[float]] = {k: [] for k in generators}
     for r in range(rounds):
         for name, gen in generators.items():
-            sample_grasps(gen, batch, 10, seed=r)
-            t0 = time.perf_counter()
-            sample_grasps(gen, batch, 10, seed=r)
-            out[name].append(len(batch) * 10 / (time.perf_counter() - t0))
+            out[name].append(grasps_per_s(gen, batch, r))
     return out
 
 
 def main(rounds: int = 5, trials: bool = True, threads: int = 2) -> None:
     torch.set_num_threads(threads)
-    params = Params.load("params.yaml")
+    params = Params.load(PARAMS)
     generator, _ = load_generator("models/primitives")
     variants = {"batch norms": generator, "folded": folded_generator(generator),
                 "channels-last": channels_last_generator(generator),
@@ -117,7 +117,7 @@ def main(rounds: int = 5, trials: bool = True, threads: int = 2) -> None:
     yaws = object_yaws(len(objects), cfg.seed)
     images = render_at_yaws(objects, yaws, params.camera)
     reference = sample_grasps(generator, images, cfg.diversity_samples, seed=cfg.seed + 1)
-    base_runs = None
+    base_runs = _trials(generator, objects, yaws, images, params) if trials else None
     for name, gen in list(variants.items())[1:]:
         many = sample_grasps(gen, images, cfg.diversity_samples, seed=cfg.seed + 1)
         moved = np.abs(many - reference)
@@ -125,21 +125,16 @@ def main(rounds: int = 5, trials: bool = True, threads: int = 2) -> None:
         print(f"{name}: {many.shape[0] * many.shape[1]:,} samples' positions move <= "
               f"{1e6 * moved[..., :3].max():.0f} um, quaternions <= "
               f"{moved[..., 3:7].max():.1e}, {changed} change type")
-        if trials:
-            if base_runs is None:
-                base_runs = _trials(generator, objects, yaws, images, params)
+        if base_runs is not None:
             runs = _trials(gen, objects, yaws, images, params)
             same = ((runs.success.values == base_runs.success.values)
                     & (runs.disturb_success.values == base_runs.disturb_success.values))
             print(f"  Table 1's GAN random sample: {int(same.sum())} of {len(same)} trials "
                   f"with the same outcome under both protocols; success "
                   f"{base_runs.success.mean():.1%} and {runs.success.mean():.1%}")
-    rng = np.random.default_rng(1)
-    batches = {"1,024 random images": rng.uniform(params.camera.near, params.camera.far,
-                                                  (1024, 32, 32)),
-               "1,024 rendered test primitives": np.concatenate([images, render_at_yaws(
-                   objects, object_yaws(len(objects), cfg.seed + 1), params.camera)])[:1024]}
-    for label, batch in batches.items():
+    labels = {"random": "1,024 random images", "rendered": "1,024 rendered test primitives"}
+    for name, batch in generation_images(PARAMS, params.camera).items():
+        label = labels[name]
         for frame, gens in (("footprint", variants),
                             ("world", {k: in_world_frame(g) for k, g in variants.items()})):
             timed = rates(gens, batch, rounds)

@@ -74,6 +74,21 @@ def rendered_test_images(params: Path, cam: CameraConfig, n: int = 1024) -> np.n
     return render_at_yaws(chosen, object_yaws(len(chosen), 0), cam)
 
 
+def generation_images(params: Path, cam: CameraConfig) -> dict[str, np.ndarray]:
+    """The two batches generation is timed on: 1,024 random images and 1,024 rendered test
+    primitives."""
+    return {"random": np.random.default_rng(1).uniform(cam.near, cam.far, (1024, 32, 32)),
+            "rendered": rendered_test_images(params, cam)}
+
+
+def grasps_per_s(generator, batch: np.ndarray, seed: int, n: int = 10) -> float:
+    """Grasps/s of `n` grasps for each image of `batch`, timed after one warm-up call."""
+    sample_grasps(generator, batch, n, seed=seed)
+    t0 = time.perf_counter()
+    sample_grasps(generator, batch, n, seed=seed)
+    return len(batch) * n / (time.perf_counter() - t0)
+
+
 def bench_sampling(model: ModelConfig, cam: CameraConfig, images: dict[str, np.ndarray],
                    rounds: int = 3) -> tuple[float, dict[str, list[float]]]:
     """(median latency in ms of 5 grasps for one image; per round, grasps/s for each image
@@ -96,11 +111,7 @@ def bench_sampling(model: ModelConfig, cam: CameraConfig, images: dict[str, np.n
     for r in range(rounds):
         for name, batch in images.items():
             for kind, gen in frames.items():
-                sample_grasps(gen, batch, 10, seed=r)
-                t0 = time.perf_counter()
-                sample_grasps(gen, batch, 10, seed=r)
-                rates.setdefault(f"{name} {kind}", []).append(
-                    len(batch) * 10 / (time.perf_counter() - t0))
+                rates.setdefault(f"{name} {kind}", []).append(grasps_per_s(gen, batch, r))
             t0 = time.perf_counter()
             frames["footprint"].frame.headings(batch)
             rates.setdefault(f"{name} headings", []).append(
@@ -111,10 +122,7 @@ def bench_sampling(model: ModelConfig, cam: CameraConfig, images: dict[str, np.n
 def report_generation(model: ModelConfig, cam: CameraConfig, params: Path) -> None:
     """Print `bench_sampling`'s figures for 1,024 random images and 1,024 rendered test
     primitives."""
-    depth = DepthRange(cam.near, cam.far)
-    images = {"random": np.random.default_rng(1).uniform(depth.near, depth.far, (1024, 32, 32)),
-              "rendered": rendered_test_images(params, cam)}
-    latency, rates = bench_sampling(model, cam, images)
+    latency, rates = bench_sampling(model, cam, generation_images(params, cam))
     print(f"generation: 5 grasps for one image {latency:.2f} ms (median of 50), "
           f"{model.frame} frame")
     labels = {"random": "1,024 random images", "rendered": "1,024 rendered test primitives"}
