@@ -30,6 +30,7 @@ from graspwgan.core.params import CameraConfig, ModelConfig, PrimitivesConfig, T
 from graspwgan.data.shards import ShardRows, write_shards
 from graspwgan.gan.batches import ShardDataset
 from graspwgan.gan.heading import HeadingFrame
+from graspwgan.gan.inference import inference_form
 from graspwgan.gan.networks import DepthRange
 from graspwgan.gan.sampling import sample_grasps
 from graspwgan.gan.trainer import build_state, run_epoch
@@ -97,7 +98,7 @@ def bench_sampling(model: ModelConfig, cam: CameraConfig, images: dict[str, np.n
     from graspwgan.gan.networks import Generator
 
     depth = DepthRange(cam.near, cam.far)
-    generator = Generator(model, depth, cam).eval()
+    generator = inference_form(Generator(model, depth, cam))  # as load_generator gives it
     one = np.full((1, 32, 32), depth.far, np.float32)
     sample_grasps(generator, one, 5)
     times = []
@@ -105,7 +106,7 @@ def bench_sampling(model: ModelConfig, cam: CameraConfig, images: dict[str, np.n
         t0 = time.perf_counter()
         sample_grasps(generator, one, 5, seed=i)
         times.append(time.perf_counter() - t0)
-    frames = {kind: Generator(dataclasses.replace(model, frame=kind), depth, cam).eval()
+    frames = {kind: inference_form(Generator(dataclasses.replace(model, frame=kind), depth, cam))
               for kind in ("world", "footprint")}
     rates: dict[str, list[float]] = {}
     for r in range(rounds):

@@ -225,8 +225,13 @@ def test_rectangles_by_hull_size_are_those_of_all_hulls_padded_together() -> Non
     clouds += [circle, square, np.zeros((0, 2))]
     group = np.repeat(np.arange(len(clouds)), [len(c) for c in clouds])
     vertices, hull_of = convex_hulls(np.vstack(clouds), group, len(clouds))
-    by_size = _min_area_angles_by_size(vertices, hull_of, len(clouds))
+    angles, tied = _min_area_angles_by_size(vertices, hull_of, len(clouds))
     together = _min_area_angles(*pad_by_group(vertices, hull_of, len(clouds)))
     assert len(np.unique(np.bincount(hull_of, minlength=len(clouds)))) > 10  # many classes
-    assert np.array_equal(by_size[0], together[0]) and np.array_equal(by_size[1], together[1])
-    assert by_size[1][-3] and by_size[1][-2]  # the circle's and the square's ties are flagged
+    assert np.array_equal(angles, together.best)
+    assert sorted(tied) == np.flatnonzero(together.tie).tolist()
+    assert len(clouds) - 3 in tied and len(clouds) - 2 in tied  # the circle's and the square's
+    for image, (area, angle) in tied.items():  # each tied hull's rectangles, edge by edge
+        n = len(area)
+        assert np.array_equal(area, together.area[image, :n])
+        assert np.array_equal(angle, together.angle[image, :n])

@@ -24,6 +24,7 @@ its heading wraps: YCB objects stay in the world frame.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import torch
@@ -72,9 +73,11 @@ def footprint_headings(depth_images: np.ndarray, cam: CameraConfig,
     if len(depth_images) == 0:
         return np.zeros(0, dtype=np.float32)
     images = np.ascontiguousarray(depth_images).reshape(len(depth_images), -1)
-    keys = images.view(np.dtype((np.void, images.dtype.itemsize * images.shape[1]))).ravel()
-    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
-    return _long_side_angles(images[first], cam, table_margin).astype(np.float32)[inverse.ravel()]
+    ids: dict[bytes, int] = {}  # an image's bytes -> its number, in order of first sight
+    inverse = np.fromiter((ids.setdefault(row.tobytes(), len(ids)) for row in images),
+                          dtype=np.int64, count=len(images))
+    first = np.unique(inverse, return_index=True)[1]
+    return _long_side_angles(images[first], cam, table_margin).astype(np.float32)[inverse]
 
 
 def footprint_heading(depth: np.ndarray, cam: CameraConfig, table_margin: float) -> float:
@@ -90,28 +93,92 @@ def _long_side_angles(depth: np.ndarray, cam: CameraConfig, table_margin: float
     Rotating calipers: one side of that rectangle lies on a hull edge, so only the hull
     edges' directions are tried. Where two rectangles are as small (a mirror-symmetric
     footprint) or the smallest is a square, the choice between them rests on rounding and on
-    the order of the hull's vertices; those images (5 % of the default primitives shard's)
-    go through `_long_side_angle`, the per-image Qhull path, so that every heading is the one
-    earlier runs trained on."""
+    the order of the hull's vertices; those images (5 % of the default primitives shard's,
+    15 % of rendered test primitives') take their edges in the order of the per-image Qhull
+    path (`_tied_angles`), so that every heading is the one earlier runs trained on."""
     if len(depth) < FEW_IMAGES:
         return _qhull_angles(depth, cam, table_margin)
     dirs, origin = ray_directions(cam), np.asarray(cam.pos, dtype=np.float64)
     metres = np.asarray(depth, dtype=np.float64)
     keep = object_mask(metres, cam, table_margin)
-    # Every pixel is read once, in float32, to drop most of the points; the hull is then
-    # found exactly, in float64, from the rest.
-    near = np.asarray(depth, dtype=np.float32)
-    x = np.float32(origin[0]) + dirs[:, 0].astype(np.float32) * near
-    y = np.float32(origin[1]) + dirs[:, 1].astype(np.float32) * near
-    reach = float(np.abs(origin).max()) + float(near.max(initial=0.0))  # |rays| are 1
-    image, pixel = np.nonzero(keep & ~surely_inside_octagon(x, y, keep, reach))
+    # The pixels that show the object in some image (a third of them for rendered test
+    # primitives, all for random images) are read once, in float32, to drop most of the
+    # points; the hull is then found exactly, in float64, from the rest.
+    seen = np.flatnonzero(keep.any(axis=0))
+    pixels = slice(None) if len(seen) == keep.shape[1] else seen
+    near, kept = np.asarray(depth[:, pixels], dtype=np.float32), keep[:, pixels]
+    x = np.float32(origin[0]) + dirs[pixels, 0].astype(np.float32) * near
+    y = np.float32(origin[1]) + dirs[pixels, 1].astype(np.float32) * near
+    reach = float(np.abs(origin).max()) + float(np.float32(metres.max(initial=0.0)))  # |rays|: 1
+    image, column = np.nonzero(kept & ~surely_inside_octagon(x, y, kept, reach))
+    pixel = seen[column]
     along_ray = metres[image, pixel]
     xy = origin[:2] + dirs[pixel, :2] * along_ray[:, None]  # exactly object_points' x, y
     vertices, hull_image = convex_hulls(xy, image, len(depth))
-    angles, tie = _min_area_angles_by_size(vertices, hull_image, len(depth))
-    if tie.any():
-        angles[tie] = _qhull_angles(depth[tie], cam, table_margin)
+    angles, tied = _min_area_angles_by_size(vertices, hull_image, len(depth))
+    if tied:
+        images, exact = _tied_angles(depth, cam, table_margin, vertices, hull_image, tied)
+        angles[images] = exact
     return angles
+
+
+def _tied_angles(depth: np.ndarray, cam: CameraConfig, table_margin: float,
+                 vertices: np.ndarray, hull_image: np.ndarray,
+                 tied: dict[int, tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+    """The tied images (`_min_area_angles_by_size`) and their angles as the per-image Qhull
+    path picks them.
+
+    Each rectangle's area comes out the same, bit for bit, whichever vertex a hull starts
+    from. So where one rectangle is the smallest, it is the pick; only where two or more are
+    exactly as small (two thirds of the tied images: round footprints) does the order of the
+    hull's edges decide, and Qhull gives only that order here (a Qhull call is ~0.1 ms; the
+    rest of the per-image path as much again). Where Qhull's hull is not ours turned (it never
+    was on the images checked), the image takes the per-image path."""
+    images = np.array(sorted(tied), dtype=np.int64)
+    angles, ordered = np.empty(len(images)), np.zeros(len(images), dtype=bool)
+    for n, image in enumerate(images):
+        area, angle = tied[int(image)]
+        smallest = np.flatnonzero(area == area.min())
+        angles[n], ordered[n] = angle[smallest[0]], len(smallest) > 1
+    size = np.bincount(hull_image, minlength=len(depth))
+    offset = np.cumsum(size) - size
+    cycles = _qhull_cycles(depth[images[ordered]], cam, table_margin)
+    for n, cycle in zip(np.flatnonzero(ordered), cycles, strict=True):
+        image = images[n]
+        area, angle = tied[int(image)]
+        turned = _turn_to(vertices[offset[image]:offset[image] + size[image]], cycle)
+        if turned is not None:
+            angles[n] = angle[turned[np.argmin(area[turned])]]
+        else:
+            angles[n] = _qhull_angles(depth[image:image + 1], cam, table_margin)[0]
+    return images, angles
+
+
+def _turn_to(ours: np.ndarray, cycle: np.ndarray) -> np.ndarray | None:
+    """The indices that turn hull `ours` (n, 2) into `cycle`, the same vertices from another
+    start; None if `cycle` is not that."""
+    if len(cycle) != len(ours) or len(ours) == 0:
+        return None
+    start = np.flatnonzero((ours[:, 0] == cycle[0, 0]) & (ours[:, 1] == cycle[0, 1]))
+    if len(start) != 1:
+        return None
+    turned = (np.arange(len(ours)) + start[0]) % len(ours)
+    return turned if np.array_equal(ours[turned], cycle) else None
+
+
+def _qhull_cycles(depth: np.ndarray, cam: CameraConfig, table_margin: float
+                  ) -> list[np.ndarray]:
+    """Each image's hull vertices (n, 2) in Qhull's counter-clockwise order; none (0, 2)
+    where Qhull finds no area."""
+    points, kept = object_points(depth, cam, table_margin)
+    cycles = []
+    for p, k in zip(points, kept, strict=True):
+        xy = p[k, :2]
+        try:
+            cycles.append(xy[ConvexHull(xy).vertices])
+        except (QhullError, ValueError):
+            cycles.append(np.zeros((0, 2)))
+    return cycles
 
 
 def _qhull_angles(depth: np.ndarray, cam: CameraConfig, table_margin: float) -> np.ndarray:
@@ -140,29 +207,44 @@ def _long_side_angle(xy: np.ndarray) -> float:
 
 
 def _min_area_angles_by_size(vertices: np.ndarray, hull_image: np.ndarray, n_images: int
-                             ) -> tuple[np.ndarray, np.ndarray]:
+                             ) -> tuple[np.ndarray, dict[int, tuple[np.ndarray, np.ndarray]]]:
     """`_min_area_angles` of every image's hull (`convex_hulls`' output), the hulls padded in
-    classes of similar vertex count (steps of √2) rather than all to the largest.
+    classes of similar vertex count (steps of √2) rather than all to the largest: the angles,
+    and for each near-tie image its rectangles' areas and angles, edge by edge.
 
     The work is hulls × vertices²: a rendered sphere or lying cylinder has up to ~160 hull
     vertices where a box has 6–8, and padding all of 1,024 rendered test primitives to the
     largest was 13 times the work of each to its own size (2.1 M vertex pairs against 27.5 M)."""
     size = np.bincount(hull_image, minlength=n_images)
     size_class = np.ceil(2 * np.log2(np.maximum(size, 2))).astype(np.int64)
-    angles, tie = np.zeros(n_images), np.zeros(n_images, dtype=bool)
+    angles = np.zeros(n_images)
+    tied: dict[int, tuple[np.ndarray, np.ndarray]] = {}
     rank = np.empty(n_images, dtype=np.int64)
     for c in np.unique(size_class):
         members = np.flatnonzero(size_class == c)
         rank[members] = np.arange(len(members))
         picked = size_class[hull_image] == c
-        padded = pad_by_group(vertices[picked], rank[hull_image[picked]], len(members))
-        angles[members], tie[members] = _min_area_angles(*padded)
-    return angles, tie
+        rects = _min_area_angles(*pad_by_group(vertices[picked], rank[hull_image[picked]],
+                                               len(members)))
+        angles[members] = rects.best
+        for k in np.flatnonzero(rects.tie):
+            n = size[members[k]]
+            tied[int(members[k])] = rects.area[k, :n], rects.angle[k, :n]
+    return angles, tied
 
 
-def _min_area_angles(hull: np.ndarray, size: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Long-side angle of the minimum-area rectangle on each hull edge's direction, and
-    whether the choice is a near-tie (`TIE`): two rectangles as small, or a square."""
+class _Rectangles(NamedTuple):
+    """The rectangles around hulls padded to H vertices (`_min_area_angles`)."""
+
+    area: np.ndarray   # (B, H): on each hull edge's direction; inf past a hull's size
+    angle: np.ndarray  # (B, H): its long side's angle in [0, π)
+    best: np.ndarray   # (B,): the angle of the smallest, the first from edge 0; 0 without area
+    tie: np.ndarray    # (B,): a near-tie (`TIE`): two rectangles as small, or a square
+
+
+def _min_area_angles(hull: np.ndarray, size: np.ndarray) -> _Rectangles:
+    """The rectangle on each hull edge's direction, the smallest's long-side angle, and
+    whether the choice is a near-tie."""
     j = np.arange(hull.shape[1])[None]
     following = np.where(j + 1 < size[:, None], j + 1, 0)
     edges = np.take_along_axis(hull, following[..., None], axis=1) - hull
@@ -172,16 +254,16 @@ def _min_area_angles(hull: np.ndarray, size: np.ndarray) -> tuple[np.ndarray, np
     across = hull @ np.stack([-s, c], axis=1)
     length, width = np.ptp(along, axis=1), np.ptp(across, axis=1)
     area = np.where(j < size[:, None], length * width, np.inf)
+    angle = (candidates + np.where(width > length, np.pi / 2, 0.0)) % np.pi
     best = area.argmin(axis=1)[:, None]
-    angle = np.take_along_axis(candidates, best, 1)[:, 0]
-    length = np.take_along_axis(length, best, 1)[:, 0]
-    width = np.take_along_axis(width, best, 1)[:, 0]
-    angle = (angle + np.where(width > length, np.pi / 2, 0.0)) % np.pi
     near = area <= area.min(axis=1, keepdims=True) * (1 + TIE)
     other = near & (candidates != np.take_along_axis(candidates, best, 1))
+    length = np.take_along_axis(length, best, 1)[:, 0]
+    width = np.take_along_axis(width, best, 1)[:, 0]
     tie = other.any(axis=1) | (np.abs(width - length) <= TIE * length)
     valid = size >= 3
-    return np.where(valid, angle, 0.0), valid & tie
+    return _Rectangles(area, angle, np.where(valid, np.take_along_axis(angle, best, 1)[:, 0], 0.0),
+                       valid & tie)
 
 
 def turn_about_z(grasps: torch.Tensor, angle: torch.Tensor) -> torch.Tensor:

@@ -20,6 +20,7 @@ from graspwgan.core.errors import GraspwganError, InputFileError, UsageError
 from graspwgan.core.grasp import GRASP_DIM, GRASP_TYPES, QUAT, TYPE
 from graspwgan.core.params import DEPTH_PIXELS
 from graspwgan.core.rotations import quat_canonical
+from graspwgan.gan.inference import inference_form
 from graspwgan.gan.latents import pool_size, steady_latents
 from graspwgan.gan.networks import (
     MODEL_FORMAT,
@@ -35,8 +36,11 @@ GENERATOR_FILE = "generator.pt"
 CHUNK_ROWS = 1 << 16  # grasps per forward pass: bounds memory for very large requests
 
 
-def load_generator(model_dir: str | Path) -> tuple[Generator, dict[str, Any]]:
-    """The generator saved by training (a model dir or the .pt file), in eval mode, on CPU."""
+def load_generator(model_dir: str | Path, inference: bool = True
+                   ) -> tuple[Generator, dict[str, Any]]:
+    """The generator saved by training (a model dir or the .pt file), in eval mode, on CPU:
+    in its inference form (graspwgan.gan.inference), or as trained (`inference=False`: with
+    its batch norms, e.g. to go on training it)."""
     path = Path(model_dir)
     if path.is_dir():
         path = path / GENERATOR_FILE
@@ -55,7 +59,7 @@ def load_generator(model_dir: str | Path) -> tuple[Generator, dict[str, Any]]:
     generator = Generator(model_cfg, depth_range, camera)
     generator.load_state_dict(payload["state_dict"])
     generator.eval()
-    return generator, payload["config"]
+    return (inference_form(generator) if inference else generator), payload["config"]
 
 
 def load_critic(model_dir: str | Path) -> Critic:
