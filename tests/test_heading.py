@@ -224,7 +224,7 @@ def test_rectangles_by_hull_size_are_those_of_all_hulls_padded_together() -> Non
     square = np.array([[0.0, 0.0], [0.04, 0.0], [0.04, 0.04], [0.0, 0.04]])
     clouds += [circle, square, np.zeros((0, 2))]
     group = np.repeat(np.arange(len(clouds)), [len(c) for c in clouds])
-    vertices, hull_of = convex_hulls(np.vstack(clouds), group, len(clouds))
+    vertices, hull_of = convex_hulls(*np.vstack(clouds).T, group, len(clouds))
     angles, tied = _min_area_angles_by_size(vertices, hull_of, len(clouds))
     together = _min_area_angles(*pad_by_group(vertices, hull_of, len(clouds)))
     assert len(np.unique(np.bincount(hull_of, minlength=len(clouds)))) > 10  # many classes

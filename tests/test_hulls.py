@@ -28,7 +28,7 @@ def test_hulls_are_qhulls_vertices_in_its_cyclic_order() -> None:
     sets = _point_sets(np.random.default_rng(3))
     xy = np.vstack(sets)
     group = np.repeat(np.arange(len(sets)), [len(s) for s in sets])
-    vertices, hull_group = convex_hulls(xy, group, len(sets))
+    vertices, hull_group = convex_hulls(xy[:, 0], xy[:, 1], group, len(sets))
     padded, size = pad_by_group(vertices, hull_group, len(sets))
     for k, points in enumerate(sets):
         ours = [tuple(p) for p in vertices[hull_group == k]]

@@ -110,11 +110,13 @@ def _long_side_angles(depth: np.ndarray, cam: CameraConfig, table_margin: float
     x = np.float32(origin[0]) + dirs[pixels, 0].astype(np.float32) * near
     y = np.float32(origin[1]) + dirs[pixels, 1].astype(np.float32) * near
     reach = float(np.abs(origin).max()) + float(np.float32(metres.max(initial=0.0)))  # |rays|: 1
-    image, column = np.nonzero(kept & ~surely_inside_octagon(x, y, kept, reach))
+    image, column = np.divmod(np.flatnonzero(kept & ~surely_inside_octagon(x, y, kept, reach)),
+                              kept.shape[1])
     pixel = seen[column]
-    along_ray = metres[image, pixel]
-    xy = origin[:2] + dirs[pixel, :2] * along_ray[:, None]  # exactly object_points' x, y
-    vertices, hull_image = convex_hulls(xy, image, len(depth))
+    along_ray = metres.reshape(-1)[image * metres.shape[1] + pixel]
+    vertices, hull_image = convex_hulls(  # exactly object_points' x, y
+        origin[0] + dirs[pixel, 0] * along_ray, origin[1] + dirs[pixel, 1] * along_ray, image,
+        len(depth))
     angles, tied = _min_area_angles_by_size(vertices, hull_image, len(depth))
     if tied:
         images, exact = _tied_angles(depth, cam, table_margin, vertices, hull_image, tied)

@@ -53,22 +53,22 @@ class _Segments(NamedTuple):
     qy: np.ndarray
 
 
-def convex_hulls(xy: np.ndarray, group: np.ndarray, n_groups: int
-               ) -> tuple[np.ndarray, np.ndarray]:
-    """Counter-clockwise hull vertices of many point sets at once: points (K, 2), the set of
+def convex_hulls(x: np.ndarray, y: np.ndarray, group: np.ndarray, n_groups: int
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """Counter-clockwise hull vertices of many point sets at once: points (x, y), the set of
     each (`group`, ints below n_groups) → vertices (V, 2) and their set, in set order, each hull
     from its leftmost (then lowest) point. Collinear and repeated points are no vertices, as
     in Qhull.
 
     QuickHull stepped for all sets together: each hull edge found so far keeps the points
     outside it, splits at the farthest of them, and drops those inside the new triangle."""
-    if len(xy) == 0:
+    if len(x) == 0:
         return np.zeros((0, 2)), np.zeros(0, dtype=np.int64)
-    left, right = _extreme(xy, group, n_groups, 1.0), _extreme(xy, group, n_groups, -1.0)
+    x, y = np.ascontiguousarray(x, dtype=np.float64), np.ascontiguousarray(y, dtype=np.float64)
+    left, right = _extreme(x, y, group, n_groups, 1.0), _extreme(x, y, group, n_groups, -1.0)
     present = np.flatnonzero(left >= 0)
     p_index = np.stack([left[present], right[present]], 1).ravel()  # lower chain, then upper
     q_index = np.stack([right[present], left[present]], 1).ravel()
-    x, y = np.ascontiguousarray(xy[:, 0]), np.ascontiguousarray(xy[:, 1])
     segs = _Segments(np.repeat(present, 2), x[p_index], y[p_index], x[q_index], y[q_index])
     rank = np.full(n_groups, -1)
     rank[present] = np.arange(len(present))
@@ -82,10 +82,11 @@ def convex_hulls(xy: np.ndarray, group: np.ndarray, n_groups: int
     return np.stack([segs.px, segs.py], 1), segs.group
 
 
-def _extreme(xy: np.ndarray, group: np.ndarray, n_groups: int, sign: float) -> np.ndarray:
+def _extreme(x: np.ndarray, y: np.ndarray, group: np.ndarray, n_groups: int, sign: float
+             ) -> np.ndarray:
     """Index of each set's leftmost point, lowest among ties (sign 1), or of its rightmost,
     highest among ties (sign -1); -1 for a set without points."""
-    key_x, key_y = sign * xy[:, 0], sign * xy[:, 1]
+    key_x, key_y = sign * x, sign * y
     best_x = np.full(n_groups, np.inf)
     np.minimum.at(best_x, group, key_x)
     tied = key_x == best_x[group]
