@@ -1,15 +1,15 @@
-"""Would folding the generator's batch norms into its layers, or running its convolutions
-channels-last, speed up generation, and at what cost to the results? (issue 18: >= 100,000
-grasps/s in the footprint frame.)
+"""The generator's inference form (graspwgan.gan.inference: batch norms folded into their
+layers, convolutions channels-last) against the trained modules it comes from: what it costs
+the results and what it gains in speed (issue 18: >= 100,000 grasps/s in the footprint frame).
 
 In eval mode each batch norm is an affine map, so it can be folded into the convolution or
 linear layer before it: the same function, other float rounding. Channels-last (NHWC) memory
 lets oneDNN pick other convolution kernels: again the same function, other rounding. On the
 trained primitives generator (`dvc repro train@primitives`) and Table 1's 600 test objects at
-their seeded yaws this prints, for each variant, how far the samples move, whether any of
-Table 1's GAN trials (the random sample, both protocols) change outcome, and grasps/s of all
-variants alternated on 1,024 random images and 1,024 rendered test primitives, x 10 grasps,
-in the footprint frame and in the world frame (the generator alone):
+their seeded yaws this prints how far the inference form's samples move, whether any of
+Table 1's GAN trials (the random sample, both protocols) change outcome, and grasps/s of both
+forms alternated on 1,024 random images and 1,024 rendered test primitives, x 10 grasps, in
+the footprint frame and in the world frame (the generator alone):
 
     python benchmarks/bench_bn_fold.py [--rounds 5] [--no-trials]
 """
@@ -26,9 +26,9 @@ import pandas as pd
 import torch
 import typer
 from bench_wgan import generation_images, grasps_per_s  # benchmarks/ is the script's path
-from torch import nn
 
 from graspwgan.core.params import Params
+from graspwgan.gan.inference import inference_form
 from graspwgan.gan.networks import Generator
 from graspwgan.gan.sampling import load_generator, sample_grasps
 from graspwgan.objects.datasets import load_split
@@ -37,55 +37,6 @@ from graspwgan.scene.depth import object_yaws, render_at_yaws
 from graspwgan.sim.engine import evaluate_trials
 
 PARAMS = Path("params.yaml")
-
-
-def _folded_layer(layer: nn.Conv2d | nn.Linear, norm: nn.BatchNorm1d | nn.BatchNorm2d
-                  ) -> nn.Module:
-    """`layer` followed by `norm` (eval mode) as one layer with a bias."""
-    scale = norm.weight / torch.sqrt(norm.running_var + norm.eps)
-    bias = layer.bias if layer.bias is not None else torch.zeros_like(norm.running_mean)
-    if isinstance(layer, nn.Conv2d):
-        new: nn.Module = nn.Conv2d(layer.in_channels, layer.out_channels, layer.kernel_size,
-                                   stride=layer.stride, padding=layer.padding)
-    else:
-        new = nn.Linear(layer.in_features, layer.out_features)
-    new.weight.data = (layer.weight * scale.view(-1, *(1,) * (layer.weight.dim() - 1))).clone()
-    new.bias.data = ((bias - norm.running_mean) * scale + norm.bias).clone()
-    return new
-
-
-def _fold(seq: nn.Sequential) -> None:
-    for i in range(len(seq) - 1):
-        if isinstance(seq[i + 1], nn.BatchNorm1d | nn.BatchNorm2d):
-            seq[i] = _folded_layer(seq[i], seq[i + 1])
-            seq[i + 1] = nn.Identity()
-
-
-def folded_generator(generator: Generator) -> Generator:
-    """A copy of `generator` with every batch norm folded into the layer before it."""
-    folded = copy.deepcopy(generator)
-    with torch.no_grad():
-        _fold(folded.encoder.net)
-        _fold(folded.body)
-    return folded.eval()
-
-
-class _ChannelsLast(nn.Module):
-    """A convolution stack run on channels-last (NHWC) tensors."""
-
-    def __init__(self, net: nn.Sequential) -> None:
-        super().__init__()
-        self.net = net.to(memory_format=torch.channels_last)
-
-    def forward(self, image: torch.Tensor) -> torch.Tensor:
-        return self.net(image.contiguous(memory_format=torch.channels_last))
-
-
-def channels_last_generator(generator: Generator) -> Generator:
-    """A copy of `generator` whose encoder runs channels-last."""
-    out = copy.deepcopy(generator)
-    out.encoder.net = _ChannelsLast(out.encoder.net)
-    return out.eval()
 
 
 def in_world_frame(generator: Generator) -> Generator:
@@ -108,10 +59,8 @@ def rates(generators: dict[str, Generator], batch: np.ndarray, rounds: int
 def main(rounds: int = 5, trials: bool = True, threads: int = 2) -> None:
     torch.set_num_threads(threads)
     params = Params.load(PARAMS)
-    generator, _ = load_generator("models/primitives")
-    variants = {"batch norms": generator, "folded": folded_generator(generator),
-                "channels-last": channels_last_generator(generator),
-                "folded, channels-last": channels_last_generator(folded_generator(generator))}
+    generator, _ = load_generator("models/primitives", inference=False)
+    variants = {"trained modules": generator, "inference form": inference_form(generator)}
     objects = load_split("primitives", "test")
     cfg = params.evaluate_primitives
     yaws = object_yaws(len(objects), cfg.seed)
