@@ -92,6 +92,31 @@ def test_all_at_once_headings_are_the_per_image_qhull_ones_bit_for_bit(
     assert np.array_equal(footprint_headings(images, camera, 0.004), expected)
 
 
+def test_rendered_test_primitives_headings_are_the_per_image_qhull_ones(
+        camera: CameraConfig, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Every fifth default test primitive at seeded yaws: round footprints among them tie
+    (two rectangles as small to 1e-12; 17 of these 120), and where two or more are exactly as
+    small the pick follows Qhull's vertex order (13 of them)."""
+    from conftest import PARAMS
+
+    from graspwgan.core.config import load_section
+    from graspwgan.core.params import PrimitivesConfig
+    from graspwgan.gan import heading
+    from graspwgan.objects.primitives import objects_from_table, sample_primitives
+    from graspwgan.scene.depth import object_yaws, render_at_yaws
+
+    table = sample_primitives(load_section(PARAMS, "prep_primitives", PrimitivesConfig))
+    objects = objects_from_table(table[table["split"] == "test"])[::5]
+    images = render_at_yaws(objects, object_yaws(len(objects), 0), camera)
+    ordered: list[int] = []
+    cycles = heading._qhull_cycles
+    monkeypatch.setattr(heading, "_qhull_cycles",
+                        lambda depth, *a: ordered.append(len(depth)) or cycles(depth, *a))
+    expected = np.array([_qhull_heading(d, camera, 0.004) for d in images], dtype=np.float32)
+    assert np.array_equal(footprint_headings(images, camera, 0.004), expected)
+    assert sum(ordered) > 0
+
+
 def test_box_heading_turns_with_the_box_whichever_side_is_longer(camera: CameraConfig) -> None:
     wide = dataclasses.replace(BOX, size=(0.05, 0.09, 0.08))
     heading = footprint_heading(render_depth(wide, camera, 0.7), camera, 0.004)
