@@ -135,7 +135,7 @@ def _tied_angles(depth: np.ndarray, cam: CameraConfig, table_margin: float,
     exactly as small (two thirds of the tied images: round footprints) does the order of the
     hull's edges decide, and Qhull gives only that order here (a Qhull call is ~0.1 ms; the
     rest of the per-image path as much again). Where Qhull's hull is not ours turned (it never
-    was on the images checked), the image takes the per-image path."""
+    was on the images checked), the angle is read off Qhull's hull, as the per-image path does."""
     images = np.array(sorted(tied), dtype=np.int64)
     angles, ordered = np.empty(len(images)), np.zeros(len(images), dtype=bool)
     for n, image in enumerate(images):
@@ -152,7 +152,7 @@ def _tied_angles(depth: np.ndarray, cam: CameraConfig, table_margin: float,
         if turned is not None:
             angles[n] = angle[turned[np.argmin(area[turned])]]
         else:
-            angles[n] = _qhull_angles(depth[image:image + 1], cam, table_margin)[0]
+            angles[n] = _hull_angle(cycle)
     return images, angles
 
 
@@ -170,32 +170,30 @@ def _turn_to(ours: np.ndarray, cycle: np.ndarray) -> np.ndarray | None:
 
 def _qhull_cycles(depth: np.ndarray, cam: CameraConfig, table_margin: float
                   ) -> list[np.ndarray]:
-    """Each image's hull vertices (n, 2) in Qhull's counter-clockwise order; none (0, 2)
-    where Qhull finds no area."""
+    """`_qhull_cycle` of each image's object points."""
     points, kept = object_points(depth, cam, table_margin)
-    cycles = []
-    for p, k in zip(points, kept, strict=True):
-        xy = p[k, :2]
-        try:
-            cycles.append(xy[ConvexHull(xy).vertices])
-        except (QhullError, ValueError):
-            cycles.append(np.zeros((0, 2)))
-    return cycles
+    return [_qhull_cycle(p[k, :2]) for p, k in zip(points, kept, strict=True)]
+
+
+def _qhull_cycle(xy: np.ndarray) -> np.ndarray:
+    """The hull vertices (n, 2) of points (N, 2) in Qhull's counter-clockwise order; none
+    (0, 2) where they span no area."""
+    if len(xy) < 3:
+        return np.zeros((0, 2))
+    try:
+        return xy[ConvexHull(xy).vertices]
+    except QhullError:  # collinear or coincident points
+        return np.zeros((0, 2))
 
 
 def _qhull_angles(depth: np.ndarray, cam: CameraConfig, table_margin: float) -> np.ndarray:
     """`_long_side_angles` image by image, each hull by Qhull."""
-    points, kept = object_points(depth, cam, table_margin)
-    return np.array([_long_side_angle(p[k, :2]) for p, k in zip(points, kept, strict=True)])
+    return np.array([_hull_angle(c) for c in _qhull_cycles(depth, cam, table_margin)])
 
 
-def _long_side_angle(xy: np.ndarray) -> float:
-    """`_long_side_angles` of one image's points (N, 2), its hull by Qhull."""
-    if len(xy) < 3:
-        return 0.0
-    try:
-        hull = xy[ConvexHull(xy).vertices]
-    except QhullError:  # collinear or coincident points: no area to orient
+def _hull_angle(hull: np.ndarray) -> float:
+    """`_long_side_angles` of one hull (n, 2) in Qhull's vertex order; 0 without one."""
+    if len(hull) == 0:
         return 0.0
     edges = np.roll(hull, -1, axis=0) - hull
     candidates = np.arctan2(edges[:, 1], edges[:, 0]) % (np.pi / 2)
