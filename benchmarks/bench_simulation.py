@@ -13,7 +13,12 @@ Two bounds, in the same run as the engine:
 
 With `--rounds R` the engine (1 and 2 workers) and the replay bound are timed R times,
 alternating, and each figure's median is printed: on a VM whose speed drifts between minutes
-a ratio from one round is not settled.
+a ratio from one round is not settled. Two figures are built not to drift:
+- paired: each process (1, then 2 at once) runs its trials scene by scene, the engine's own
+  call for a scene's trials (`run_chunk`, its scene compiled afresh) and the replay of the same
+  trials back to back, which one first alternating; the engine/replay ratio of the sums.
+- bracketed: the 2-worker pool's wall time (process start included) against the mean of a
+  2-core replay timed just before and just after it.
 """
 
 from __future__ import annotations
@@ -41,6 +46,7 @@ from graspwgan.objects.primitives import objects_from_table, sample_primitives
 from graspwgan.sim.blocks import CONTROL, EVERYTHING, PHYSICS
 from graspwgan.sim.engine import evaluate_trials
 from graspwgan.sim.trial import Trial, compiled_model
+from graspwgan.sim.worker import run_chunk
 
 TOP_K = 2  # the planner's top 2 per object, as the paper labels (params-paper-recipe.yaml)
 
@@ -83,23 +89,52 @@ def recorded_inputs(obj, grasp, hand: HandConfig, sim: SimulationConfig
     return (start[0], np.concatenate(inputs)) if start else None
 
 
+def replay_one(obj, hand: HandConfig, start: np.ndarray, inputs: np.ndarray) -> float:
+    """Seconds to replay one recorded trial in one rollout call (the model compiled before)."""
+    m = compiled_model(obj, 0.0, hand)
+    d = mujoco.MjData(m)
+    mujoco.mj_setState(m, d, start, EVERYTHING)
+    state0 = np.empty((1, mujoco.mj_stateSize(m, PHYSICS)))
+    mujoco.mj_getState(m, d, state0[0], PHYSICS)
+    t0 = time.perf_counter()
+    rollout.rollout([m], [d], state0, inputs[None], control_spec=CONTROL, skip_checks=True,
+                    nstep=len(inputs), initial_warmstart=d.qacc_warmstart[None].copy())
+    return time.perf_counter() - t0
+
+
 def replay_seconds(job) -> tuple[float, int]:
     """Wall time of replaying recorded trials, one rollout call each, and their steps."""
     pairs, hand, sim = job
     recorded = [(o, r) for o, g in pairs if (r := recorded_inputs(o, g, hand, sim))]
     seconds = steps = 0
     for obj, (start, inputs) in recorded:
-        m = compiled_model(obj, 0.0, hand)
-        d = mujoco.MjData(m)
-        mujoco.mj_setState(m, d, start, EVERYTHING)
-        state0 = np.empty((1, mujoco.mj_stateSize(m, PHYSICS)))
-        mujoco.mj_getState(m, d, state0[0], PHYSICS)
-        t0 = time.perf_counter()
-        rollout.rollout([m], [d], state0, inputs[None], control_spec=CONTROL, skip_checks=True,
-                        nstep=len(inputs), initial_warmstart=d.qacc_warmstart[None].copy())
-        seconds += time.perf_counter() - t0
+        seconds += replay_one(obj, hand, start, inputs)
         steps += len(inputs)
     return seconds, steps
+
+
+def paired_seconds(job) -> tuple[float, float]:
+    """Engine and replay seconds of the same trials, scene by scene (module docstring): the
+    engine runs a scene's trials as a worker does (`run_chunk`), compiling the scene as a
+    worker does once per scene; the replay steps what they stepped. Which of the two runs
+    first alternates, so a drift of the machine's speed weighs on both alike."""
+    pairs, hand, sim = job
+    scenes: dict[str, list] = {}
+    for obj, grasp in pairs:
+        scenes.setdefault(obj.object_id, []).append((obj, grasp))
+    engine = replay = 0.0
+    for k, scene in enumerate(scenes.values()):
+        recorded = [r for o, g in scene if (r := recorded_inputs(o, g, hand, sim))]
+        tasks = [(i, o, g, 0.0) for i, (o, g) in enumerate(scene)]
+        for part in ("engine", "replay") if k % 2 else ("replay", "engine"):
+            if part == "engine":
+                compiled_model.cache_clear()
+                t0 = time.perf_counter()
+                run_chunk(tasks, hand, sim)
+                engine += time.perf_counter() - t0
+            else:
+                replay += sum(replay_one(scene[0][0], hand, *r) for r in recorded)
+    return engine, replay
 
 
 def planner_trials(params: str) -> tuple[HandConfig, SimulationConfig, list, list]:
@@ -144,6 +179,18 @@ def speed_round(pairs: list, hand: HandConfig, sim: SimulationConfig, rate: floa
     both_s = list(map_in_processes(replay_seconds, halves, 2))
     replay = n / lone_s
     replay2 = n / max(s for s, _ in both_s)
+    paired1 = paired_seconds((pairs, hand, sim))
+    by_scene = [(pairs[k::2], hand, sim) for k in range(2)]  # two trials a scene: whole scenes
+    paired2 = list(map_in_processes(paired_seconds, by_scene, 2))
+    _, t2b = timed(objs, grasps, sim, hand, 2)
+    after = list(map_in_processes(replay_seconds, halves, 2))
+    bracket = n / t2b / (n / ((max(s for s, _ in both_s) + max(s for s, _ in after)) / 2))
+    pair1 = paired1[1] / paired1[0]
+    pair2 = sum(r for _, r in paired2) / sum(e for e, _ in paired2)
+    print(f"paired, scene by scene: the engine's trials run at {pair1:.0%} of their replay in "
+          f"one process, {pair2:.0%} with two processes at once; bracketed: 2 workers "
+          f"{n / t2b:.1f} trials/s = {bracket:.0%} of the mean of the 2-core replays just "
+          "before and after")
     print(f"replay bound: the same {n} trials' {replayed:,} steps ({replayed / lone_s:,.0f} "
           f"steps/s) replayed in C: {replay:.1f} trials/s on 1 core, {replay2:.1f} on 2 (half "
           "each, both cores at once)")
@@ -153,7 +200,8 @@ def speed_round(pairs: list, hand: HandConfig, sim: SimulationConfig, rate: floa
           f"bound on 2 cores; process start included); speed-up {t1 / t2:.2f}x; records "
           "identical")
     return {"one": n / t1, "two": n / t2, "replay1": replay, "replay2": replay2,
-            "ratio1": n / t1 / replay, "ratio2": n / t2 / replay2, "speedup": t1 / t2}
+            "ratio1": n / t1 / replay, "ratio2": n / t2 / replay2, "speedup": t1 / t2,
+            "paired1": pair1, "paired2": pair2, "bracket2": bracket}
 
 
 def print_medians(rounds: list[dict[str, float]]) -> None:
@@ -162,11 +210,14 @@ def print_medians(rounds: list[dict[str, float]]) -> None:
     names = {"one": "1 worker, trials/s", "two": "2 workers, trials/s",
              "replay1": "replay bound, 1 core", "replay2": "replay bound, 2 cores",
              "ratio1": "1 worker / replay bound", "ratio2": "2 workers / replay bound",
-             "speedup": "2 workers / 1 worker"}
+             "speedup": "2 workers / 1 worker",
+             "paired1": "paired: engine / replay, 1 process",
+             "paired2": "paired: engine / replay, 2 processes at once",
+             "bracket2": "bracketed: 2 workers / the 2-core replays around them"}
     print(f"\nover {len(rounds)} rounds, median (range):")
     for key, name in names.items():
         values = np.array([r[key] for r in rounds])
-        fmt = "{:.0%}" if key.startswith("ratio") else "{:.2f}"
+        fmt = "{:.0%}" if key.startswith(("ratio", "paired", "bracket")) else "{:.2f}"
         print(f"  {name}: {fmt.format(np.median(values))} ({fmt.format(values.min())} to "
               f"{fmt.format(values.max())})")
 
