@@ -25,7 +25,7 @@ import typer
 from graspwgan.baselines.ranker import load_ranker
 from graspwgan.core.grasp import GRASP_TYPES, grasp_type_index
 from graspwgan.core.params import Params
-from graspwgan.core.proximity import grasp_points, rotation_angles
+from graspwgan.core.proximity import covers, grasp_points, rotation_angles
 from graspwgan.gan.sampling import load_generator
 from graspwgan.gan.success import rank_samples
 from graspwgan.objects.datasets import load_split
@@ -65,6 +65,35 @@ def nearest_good(sets: list[ObjectSets], points: np.ndarray) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["grasp_type", "distance", "turn", "success"])
 
 
+def oracle_scores(obj: ObjectSets, cover: np.ndarray) -> np.ndarray:
+    """Scores that rank an object's samples as well as any ranker could: the successful ones
+    first, each next the one that covers the most good reference grasps not yet covered
+    (greedy), then the failures. The AUC under them bounds what a better ranker of these very
+    samples can reach; the rest is the generator's."""
+    useful = cover & obj.samples_ok[:, None] & obj.reference_ok[None]
+    left, covered, order = list(np.flatnonzero(obj.samples_ok)), np.zeros(cover.shape[1], bool), []
+    while left:
+        gains = [int((useful[i] & ~covered).sum()) for i in left]
+        i = left.pop(int(np.argmax(gains)))
+        covered |= useful[i]
+        order.append(i)
+    order += list(np.flatnonzero(~obj.samples_ok))
+    scores = np.empty(len(order))
+    scores[order] = np.arange(len(order), 0, -1)
+    return scores
+
+
+def print_oracle(sets: list[ObjectSets], points: np.ndarray, radius: float,
+                 angle_deg: float) -> None:
+    """The AUCs under `oracle_scores`: an upper bound of any ranking of these samples."""
+    ranked = [ObjectSets(o.reference, o.reference_ok, o.samples, o.samples_ok, oracle_scores(
+        o, covers(o.samples, o.reference, points, radius, angle_deg))) for o in sets]
+    m = coverage_metrics(ranked, points, radius, angle_deg)
+    print(f"ranked by their simulated outcome (the best any ranker of these samples can do): "
+          f"AUC {m['auc']:.3f} (top k of each object); top 1: precision "
+          f"{100 * m['precision_at_1']:.1f} %, coverage {100 * m['coverage_at_1']:.1f} %")
+
+
 def print_precision(sets: list[ObjectSets], points: np.ndarray) -> None:
     near = nearest_good(sets, points)
     medians = near.groupby("grasp_type")[["distance", "turn"]].median()
@@ -93,6 +122,7 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitiv
               f"all {n}: precision {100 * m[f'precision_at_{n}']:.1f} %, coverage "
               f"{100 * m[f'coverage_at_{n}']:.1f} %; top 1: precision "
               f"{100 * m['precision_at_1']:.1f} %")
+    print_oracle(sets, points, cfg.coverage_radius, cfg.coverage_angle_deg)
     none = [o for o in sets if not o.reference_ok.any()]
     lifted = sum(int(o.samples_ok.sum()) for o in none)
     print(f"{len(none)} objects without a good reference grasp: {lifted} of "

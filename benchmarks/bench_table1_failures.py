@@ -43,6 +43,25 @@ def gan_failures(trials: pd.DataFrame) -> pd.DataFrame:
                            observed=True, fill_value=0)
 
 
+def types_by_width(trials: pd.DataFrame, labels: pd.DataFrame) -> pd.DataFrame:
+    """Per width bin, for the Baseline, the GAN's random sample and the training labels: the
+    share of each grasp type (%) and how often the methods' grasps of it succeed (%). The
+    random sample's success is these shares times these rates: where it takes a type that
+    holds less often than the Baseline's, diversity costs top-1."""
+    rows = []
+    for method in ("baseline", "gan"):
+        part = trials[(trials["method"] == method) & (trials["grasp_type"] != "none")]
+        for (b, kind), group in part.groupby(["bin", "grasp_type"], observed=True):
+            total = (part["bin"] == b).sum()
+            rows.append({"bin": b, "type": kind, f"{method} share": 100 * len(group) / total,
+                         f"{method} success": 100 * group["success"].mean()})
+    for (b, kind), group in labels.groupby(["bin", "grasp_type"], observed=True):
+        rows.append({"bin": b, "type": kind,
+                     "label share": 100 * len(group) / (labels["bin"] == b).sum()})
+    table = pd.DataFrame(rows).groupby(["bin", "type"], observed=True).first()
+    return table.round(1).astype(object).fillna("-")
+
+
 def outside_labels(trials: pd.DataFrame, labels: pd.DataFrame) -> pd.DataFrame:
     """The GAN's top-1 per grasp type and shape: trials, success, how many fall outside the
     widths of the training labels of that type and shape (none such: all outside) and how many
@@ -76,6 +95,11 @@ def main(trials: Path = Path("data/evaluation/primitives_trials.parquet"),
     print(by_width(records).to_string())
     print("\nthe GAN's top-1 failures by width and shape:")
     print(gan_failures(records).to_string())
+    for shape in ("box", "cylinder", "sphere"):
+        print(f"\n{shape}s' grasp types by width: the Baseline's and the GAN's random sample's "
+              "share and success (%), the labels' share (%):")
+        print(types_by_width(records[records["shape"] == shape],
+                             lab[lab["shape"] == shape]).to_string())
     print("\nthe GAN's top-1 by grasp type and shape, against its training labels' widths:")
     table = outside_labels(records, lab)
     print(table.to_string(index=False))
