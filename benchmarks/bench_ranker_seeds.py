@@ -9,7 +9,11 @@ evaluate_primitives), simulates the picks under both protocols and pairs them wi
 committed Baseline records of the same objects. Seed `train_success.ranker.seed` reproduces
 the committed pick, which checks that the rest is the stage's computation. Needs a `dvc repro`:
 
-    python benchmarks/bench_ranker_seeds.py [--seeds 0 --seeds 1 --seeds 2]
+    python benchmarks/bench_ranker_seeds.py [--seeds 0 --seeds 1 --seeds 2] [--ensemble 3]
+
+With `--ensemble K`, each run of K consecutive seeds also picks by its rankers' mean
+probability (seeds 0-5 with K = 3: two ensembles, whose difference is the ensemble's own
+seed spread).
 """
 
 from __future__ import annotations
@@ -46,36 +50,49 @@ def training_samples(params: Params) -> SampleTrials:
     return SampleTrials(trials, images)
 
 
-def picks_records(params: Params, nets: dict[int, object]) -> pd.DataFrame:
-    """Each ranker's pick of the stage's GAN samples on the Table 1 objects, simulated."""
+def table1_samples(params: Params) -> tuple[list, np.ndarray, np.ndarray, np.ndarray]:
+    """The Table 1 objects, their yaws, depth images and the stage's GAN samples of each."""
     cfg = params.evaluate_primitives
     objects = load_split("primitives", "test")
     yaws = object_yaws(len(objects), cfg.seed)
     images = render_at_yaws(objects, yaws, params.camera)
     generator, _ = load_generator("models/primitives")
     many = gan_grasps(generator, images, cfg.diversity_samples, cfg.seed + 1, cfg.latent_keep)
-    out = []
+    return objects, yaws, images, many
+
+
+def picks_records(params: Params, scores: dict[str, np.ndarray], objects: list,
+                  yaws: np.ndarray, many: np.ndarray) -> pd.DataFrame:
+    """The best-scored sample of each object under each ranking (name → (N, n) scores),
+    simulated under both protocols; a sample two rankings both pick is simulated once (a
+    trial is a pure function of object, grasp and yaw)."""
+    picks = {name: score.argmax(axis=1) for name, score in scores.items()}
+    pairs = sorted({(i, int(j)) for pick in picks.values() for i, j in enumerate(pick)})
+    rows = np.array(pairs)
     with trial_engine(params.engine):
-        for seed, net in nets.items():
-            pick = many[np.arange(len(many)), rank_samples(net, images, many).argmax(axis=1)]
-            sim = evaluate_trials(objects, pick, yaws, params.simulation, params.hand,
-                                  progress=True)
-            out.append(sim.assign(method=f"seed {seed}"))
-    return pd.concat(out, ignore_index=True)
+        sim = evaluate_trials([objects[i] for i in rows[:, 0]], many[rows[:, 0], rows[:, 1]],
+                              yaws[rows[:, 0]], params.simulation, params.hand, progress=True)
+    where = {pair: k for k, pair in enumerate(pairs)}
+    return pd.concat([sim.iloc[[where[(i, int(j))] for i, j in enumerate(pick)]]
+                      .assign(method=name) for name, pick in picks.items()], ignore_index=True)
 
 
-def main(seeds: list[int] = SEEDS) -> None:
-    p = Params.load(Path("params.yaml"))
-    cfg = dataclasses.replace(p.train_success, ranker=dataclasses.replace(
-        p.train_success.ranker, near=p.camera.near, far=p.camera.far))
-    data = training_samples(p)
-    nets = {s: fit_success_ranker(data, dataclasses.replace(
-        cfg, ranker=dataclasses.replace(cfg.ranker, seed=s)))[0] for s in seeds}
-    committed = pd.read_parquet(TABLE1)
-    records = pd.concat([committed[committed["method"].isin(["baseline", "gan_ranked"])],
-                         picks_records(p, nets)], ignore_index=True)
-    print("success, and minus the Baseline (paired, 95% interval), 600 Table 1 objects:")
-    for method in ["gan_ranked", *[f"seed {s}" for s in seeds]]:
+def rankings(nets: dict[int, object], images: np.ndarray, many: np.ndarray, ensemble: int
+             ) -> dict[str, np.ndarray]:
+    """Each seed's scores, and with `ensemble` > 1 the mean probability of each run of
+    `ensemble` consecutive seeds (a deep ensemble, Lakshminarayanan et al. 2017)."""
+    single = {s: rank_samples(net, images, many) for s, net in nets.items()}
+    out = {f"seed {s}": v for s, v in single.items()}
+    seeds = list(single)
+    for i in range(0, len(seeds) - ensemble + 1, ensemble) if ensemble > 1 else ():
+        group = seeds[i:i + ensemble]
+        out[f"ensemble of seeds {', '.join(map(str, group))}"] = np.mean(
+            [single[s] for s in group], axis=0)
+    return out
+
+
+def print_rows(records: pd.DataFrame, names: list[str]) -> None:
+    for method in names:
         part = records[records["method"] == method]
         cells = [f"{col} {100 * part[col].mean():.1f} %, {100 * d['diff']:+.1f} "
                  f"({100 * d['low']:+.1f} to {100 * d['high']:+.1f})"
@@ -83,10 +100,29 @@ def main(seeds: list[int] = SEEDS) -> None:
                  for d in [paired_difference(records, method, "baseline", col)]]
         name = "committed pick" if method == "gan_ranked" else method
         print(f"  {name}: " + "; ".join(cells))
-    diffs = {col: [paired_difference(records, f"seed {s}", "baseline", col)["diff"]
-                   for s in seeds] for col in PROTOCOLS}
-    print("mean over the seeds: " + "; ".join(
-        f"{col} {100 * np.mean(v):+.1f} points" for col, v in diffs.items()))
+
+
+def main(seeds: list[int] = SEEDS, ensemble: int = 1) -> None:
+    p = Params.load(Path("params.yaml"))
+    cfg = dataclasses.replace(p.train_success, ranker=dataclasses.replace(
+        p.train_success.ranker, near=p.camera.near, far=p.camera.far))
+    data = training_samples(p)
+    nets = {s: fit_success_ranker(data, dataclasses.replace(
+        cfg, ranker=dataclasses.replace(cfg.ranker, seed=s)))[0] for s in seeds}
+    objects, yaws, images, many = table1_samples(p)
+    scores = rankings(nets, images, many, ensemble)
+    committed = pd.read_parquet(TABLE1)
+    records = pd.concat([committed[committed["method"].isin(["baseline", "gan_ranked"])],
+                         picks_records(p, scores, objects, yaws, many)], ignore_index=True)
+    print("success, and minus the Baseline (paired, 95% interval), 600 Table 1 objects:")
+    print_rows(records, ["gan_ranked", *scores])
+    for kind in ("seed", "ensemble"):
+        names = [n for n in scores if n.startswith(kind)]
+        if names:
+            means = {col: np.mean([paired_difference(records, n, "baseline", col)["diff"]
+                                   for n in names]) for col in PROTOCOLS}
+            print(f"mean over the {kind}s' picks: " + "; ".join(
+                f"{col} {100 * v:+.1f} points" for col, v in means.items()))
 
 
 if __name__ == "__main__":
