@@ -103,6 +103,16 @@ def print_precision(sets: list[ObjectSets], points: np.ndarray) -> None:
     by_bin = near.groupby(bins, observed=True)["success"].agg(["mean", "size"])
     print("success by that distance: " + ", ".join(
         f"{b} mm {100 * r['mean']:.1f} % of {int(r['size'])}" for b, r in by_bin.iterrows()))
+    turns = pd.cut(near["turn"], [0, 10, 20, 30, 180], include_lowest=True)
+    by_turn = near.groupby(turns, observed=True)["success"].agg(["mean", "size"])
+    print("success by the turn to it: " + ", ".join(
+        f"{b}° {100 * r['mean']:.1f} % of {int(r['size'])}" for b, r in by_turn.iterrows()))
+    cells = near.assign(mm=pd.cut(1000 * near["distance"], [0, 6, 12, np.inf]), deg=turns)
+    table = cells.pivot_table(index=["grasp_type", "mm"], columns="deg", values="success",
+                              aggfunc=lambda v: f"{100 * v.mean():.0f} % of {len(v)}",
+                              observed=True)
+    print("success by type, distance (mm) and turn (°):")
+    print(table.fillna("-").to_string())
 
 
 def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitives"),
