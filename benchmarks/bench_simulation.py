@@ -161,10 +161,14 @@ def timed(objs, grasps, sim, hand, workers) -> tuple[pd.DataFrame, float]:
 
 def speed_round(pairs: list, hand: HandConfig, sim: SimulationConfig, rate: float,
                 both: list[float]) -> dict[str, float]:
-    """One round: the trials on 1 and 2 workers, then their replay on 1 and 2 cores, so that
-    the engine and its bound are timed minutes apart at most; the figures of the round."""
+    """One round: the paired timings, the trials on 1 and 2 workers, their replay on 1 and 2
+    cores, and the 2-worker pool again with a 2-core replay after it, so that the engine and
+    its bound are timed minutes apart at most; the figures of the round."""
     n = len(pairs)
     objs, grasps = [o for o, _ in pairs], np.array([g for _, g in pairs])
+    paired1 = paired_seconds((pairs, hand, sim))
+    by_scene = [(pairs[k::2], hand, sim) for k in range(2)]  # two trials a scene: whole scenes
+    paired2 = list(map_in_processes(paired_seconds, by_scene, 2))
     one, t1 = timed(objs, grasps, sim, hand, 1)
     two, t2 = timed(objs, grasps, sim, hand, 2)
     assert one.equals(two), "1 and 2 workers disagree"
@@ -179,12 +183,9 @@ def speed_round(pairs: list, hand: HandConfig, sim: SimulationConfig, rate: floa
     both_s = list(map_in_processes(replay_seconds, halves, 2))
     replay = n / lone_s
     replay2 = n / max(s for s, _ in both_s)
-    paired1 = paired_seconds((pairs, hand, sim))
-    by_scene = [(pairs[k::2], hand, sim) for k in range(2)]  # two trials a scene: whole scenes
-    paired2 = list(map_in_processes(paired_seconds, by_scene, 2))
-    _, t2b = timed(objs, grasps, sim, hand, 2)
+    _, t2b = timed(objs, grasps, sim, hand, 2)  # bracketed by the 2-core replays
     after = list(map_in_processes(replay_seconds, halves, 2))
-    bracket = n / t2b / (n / ((max(s for s, _ in both_s) + max(s for s, _ in after)) / 2))
+    bracket = (max(s for s, _ in both_s) + max(s for s, _ in after)) / 2 / t2b
     pair1 = paired1[1] / paired1[0]
     pair2 = sum(r for _, r in paired2) / sum(e for e, _ in paired2)
     print(f"paired, scene by scene: the engine's trials run at {pair1:.0%} of their replay in "

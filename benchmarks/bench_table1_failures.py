@@ -47,7 +47,8 @@ def types_by_width(trials: pd.DataFrame, labels: pd.DataFrame) -> pd.DataFrame:
     """Per width bin, for the Baseline, the GAN's random sample and the training labels: the
     share of each grasp type (%) and how often the methods' grasps of it succeed (%). The
     random sample's success is these shares times these rates: where it takes a type that
-    holds less often than the Baseline's, diversity costs top-1."""
+    holds less often than the Baseline's, diversity costs top-1. The Baseline's shares are of
+    the grasps it proposes (it declines the widest objects)."""
     rows = []
     for method in ("baseline", "gan"):
         part = trials[(trials["method"] == method) & (trials["grasp_type"] != "none")]
