@@ -166,9 +166,9 @@ def speed_round(pairs: list, hand: HandConfig, sim: SimulationConfig, rate: floa
     its bound are timed minutes apart at most; the figures of the round."""
     n = len(pairs)
     objs, grasps = [o for o, _ in pairs], np.array([g for _, g in pairs])
+    halves = [(pairs[k::2], hand, sim) for k in range(2)]  # two trials a scene: whole scenes
     paired1 = paired_seconds((pairs, hand, sim))
-    by_scene = [(pairs[k::2], hand, sim) for k in range(2)]  # two trials a scene: whole scenes
-    paired2 = list(map_in_processes(paired_seconds, by_scene, 2))
+    paired2 = list(map_in_processes(paired_seconds, halves, 2))
     one, t1 = timed(objs, grasps, sim, hand, 1)
     two, t2 = timed(objs, grasps, sim, hand, 2)
     assert one.equals(two), "1 and 2 workers disagree"
@@ -179,7 +179,6 @@ def speed_round(pairs: list, hand: HandConfig, sim: SimulationConfig, rate: floa
           f"on 1 core, {2 * bound:.1f} on 2 (2 x the lone rate), {shared:.1f} on 2 (both cores "
           "stepping at once)")
     lone_s, replayed = replay_seconds((pairs, hand, sim))
-    halves = [(pairs[k::2], hand, sim) for k in range(2)]
     both_s = list(map_in_processes(replay_seconds, halves, 2))
     replay = n / lone_s
     replay2 = n / max(s for s, _ in both_s)
