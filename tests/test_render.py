@@ -126,8 +126,9 @@ def test_views_of_top_and_side_grasps(params):
     assert seen == {"top", "side"}
 
 
-def test_render_model_is_a_recoloured_copy_of_the_cached_trial_model(params):
-    """Colours and lights change on a copy: the cached model `run_trial` uses is untouched."""
+def test_render_model_is_the_trial_physics_with_the_visual_meshes(params):
+    """Colours, lights and the hand's visual shells are the picture's own: the cached model
+    `run_trial` uses is untouched, and the bodies the physics moves weigh the same."""
     cached = compiled_model(BOX, 0.0, params.hand)
     before = cached.geom_rgba.copy(), cached.vis.headlight.ambient.copy()
     model = render_model(BOX, 0.0, params.hand)
@@ -137,7 +138,9 @@ def test_render_model_is_a_recoloured_copy_of_the_cached_trial_model(params):
     assert np.allclose(model.geom_rgba[table], TABLE_RGBA)
     assert np.array_equal(cached.geom_rgba, before[0])
     assert np.array_equal(cached.vis.headlight.ambient, before[1])
-    assert np.array_equal(model.geom_size, cached.geom_size)  # nothing physical changed
+    assert model.nmesh > cached.nmesh  # the hand's visual meshes, which trials leave out
+    assert np.array_equal(model.body_mass, cached.body_mass)
+    assert np.array_equal(model.body_inertia, cached.body_inertia)
     assert np.array_equal(model.body_mass, cached.body_mass)
 
 

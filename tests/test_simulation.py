@@ -54,6 +54,34 @@ def test_palm_frame_matches_docstring(cfgs):
     assert m.body("robot0:ffknuckle").pos[0] > 0 > m.body("robot0:lfmetacarpal").pos[0]  # +x
 
 
+def test_trial_model_leaves_out_only_the_hand_s_visual_meshes(cfgs):
+    """What the physics reads is the same with and without the visual shells: masses,
+    inertias, the initial state's mass matrix, and the set of geoms that can collide."""
+    physics, visual = (compile_hand_scene(BOX, cfgs[0], 0.3, visual=v) for v in (False, True))
+    assert physics.nmesh < visual.nmesh and physics.ngeom < visual.ngeom
+    for name in ("body_mass", "body_inertia", "body_ipos", "body_iquat", "qpos0", "dof_M0",
+                 "dof_invweight0", "body_invweight0"):
+        assert np.array_equal(getattr(physics, name), getattr(visual, name)), name
+    assert physics.stat.meaninertia == visual.stat.meaninertia
+
+    def colliding(m):
+        return [m.geom(i).name for i in range(m.ngeom)
+                if m.geom_contype[i] or m.geom_conaffinity[i]]
+    assert colliding(physics) == colliding(visual)
+
+
+def test_a_trial_is_the_same_without_the_visual_meshes(cfgs, box_grasp):
+    """The records, to the bit, of a held grasp with its pushes and of a miss."""
+    from graspwgan.sim.trial import Trial
+
+    miss = box_grasp.copy()
+    miss[0] += 0.03
+    for grasp in (box_grasp, miss):
+        outs = [repr(Trial(compile_hand_scene(BOX, cfgs[0], 0.0, visual=v), grasp, cfgs[1])
+                     .run().as_dict()) for v in (False, True)]
+        assert outs[0] == outs[1]
+
+
 def test_planner_grasp_lifts_box(cfgs, box_grasp):
     out = run_trial(BOX, box_grasp, cfgs[0], cfgs[1])
     assert out.success, out

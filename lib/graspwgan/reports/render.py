@@ -27,7 +27,6 @@ for OSMesa.
 
 from __future__ import annotations
 
-import copy
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -40,8 +39,8 @@ from graspwgan.core.grasp import GRASP_TYPES, POS, QUAT, grasp_type_index
 from graspwgan.core.params import HandConfig, SimulationConfig
 from graspwgan.core.rotations import quat_to_mat
 from graspwgan.scene.spec import TABLE_GEOM, PrimitiveObject, SceneObject
-from graspwgan.sim.hand import HandIndex
-from graspwgan.sim.trial import Trial, TrialOutcome, check_grasp, compiled_model
+from graspwgan.sim.hand import HandIndex, compile_hand_scene
+from graspwgan.sim.trial import Trial, TrialOutcome, check_grasp
 
 GL_HELP = ("MuJoCo offscreen rendering needs EGL or OSMesa: install the Debian packages "
            "libegl1 libgl1 libegl-mesa0 (EGL) or libosmesa6 (OSMesa) and set MUJOCO_GL=egl or "
@@ -101,9 +100,10 @@ def view_directions(grasp: np.ndarray) -> dict[str, np.ndarray]:
 
 
 def render_model(obj: SceneObject, yaw: float, hand_cfg: HandConfig) -> mujoco.MjModel:
-    """A copy of the trial's compiled model with render-only settings: colours and the
-    headlight. A copy, because `compiled_model` is cached and shared with `run_trial`."""
-    model = copy.copy(compiled_model(obj, float(yaw), hand_cfg))
+    """The trial's scene with the hand's visual meshes (the trials' own model leaves them out:
+    the physics is the same, `graspwgan.sim.hand.drop_visual_meshes`) and render-only
+    settings: colours and the headlight."""
+    model = compile_hand_scene(obj, hand_cfg, float(yaw), visual=True)
     ix = HandIndex.of(model)
     model.geom_rgba[ix.object_geoms] = OBJECT_RGBA
     model.geom_matid[ix.object_geoms] = -1  # rgba applies only without a material

@@ -81,7 +81,11 @@ def _hand_xml(assets: Path) -> str:
 
 
 @functools.cache
-def _hand_template(servos: Servos = "model") -> mujoco.MjSpec:
+def _hand_template(servos: Servos = "model", visual: bool = True) -> mujoco.MjSpec:
+    if not visual:
+        hand = _hand_template(servos).copy()
+        drop_visual_meshes(hand)
+        return hand
     xml = _hand_xml(asset_dir())
     if servos == "model":
         return mujoco.MjSpec.from_string(xml)
@@ -90,10 +94,29 @@ def _hand_template(servos: Servos = "model") -> mujoco.MjSpec:
     return hand
 
 
-def load_hand_spec(servos: Servos = "model") -> mujoco.MjSpec:
-    """A fresh spec of the bare hand with `servos` (graspwgan.sim.servos); parsed once per
-    process, then copied (cheap)."""
-    return _hand_template(servos).copy()
+def load_hand_spec(servos: Servos = "model", visual: bool = True) -> mujoco.MjSpec:
+    """A fresh spec of the bare hand with `servos` (graspwgan.sim.servos), with or without its
+    visual meshes (`drop_visual_meshes`); parsed once per process, then copied (cheap)."""
+    return _hand_template(servos, visual).copy()
+
+
+def drop_visual_meshes(hand: mujoco.MjSpec) -> None:
+    """Delete the mesh geoms that never collide (contype = conaffinity = 0: the hand's visual
+    shells) and the meshes no geom is left using, in place.
+
+    Meshes are most of what a compile does: without these 23 a hand scene compiles in about
+    2 ms instead of 5, and a worker compiles one scene per (object, yaw). They move nothing:
+    every hand body's mass and inertia come from its <inertial> element, not its geoms, and a
+    geom that collides with nothing takes part in no contact (tests/test_simulation.py
+    compares the models and the trials of both)."""
+    for geom in list(hand.geoms):
+        if geom.type == mujoco.mjtGeom.mjGEOM_MESH and geom.contype == 0 \
+                and geom.conaffinity == 0:
+            hand.delete(geom)
+    used = {g.meshname for g in hand.geoms if g.type == mujoco.mjtGeom.mjGEOM_MESH}
+    for mesh in list(hand.meshes):
+        if mesh.name not in used:
+            hand.delete(mesh)
 
 
 def _configure_hand(hand: mujoco.MjSpec, cfg: HandConfig) -> None:
@@ -138,9 +161,10 @@ def _quiet_empty_prefix_warning() -> Iterator[None]:
         mujoco.set_mju_user_warning(previous)
 
 
-def attach_hand(scene: mujoco.MjSpec, cfg: HandConfig) -> mujoco.MjSpec:
-    """Add the floating hand (free joint welded to a mocap body) to a scene spec, in place."""
-    hand = load_hand_spec(cfg.servos)
+def attach_hand(scene: mujoco.MjSpec, cfg: HandConfig, visual: bool = False) -> mujoco.MjSpec:
+    """Add the floating hand (free joint welded to a mocap body) to a scene spec, in place;
+    with `visual`, its visual meshes too (for pictures: the physics is the same without)."""
+    hand = load_hand_spec(cfg.servos, visual)
     _configure_hand(hand, cfg)
     frame = scene.worldbody.add_frame()
     with _quiet_empty_prefix_warning():
@@ -177,15 +201,18 @@ def _add_trial_sensors(scene: mujoco.MjSpec) -> None:
             sensor.intprm[:3] = [1, 0, 1]  # data "found", no reduction, one slot
 
 
-def build_hand_scene(obj: SceneObject, cfg: HandConfig, yaw: float = 0.0) -> mujoco.MjSpec:
-    """The table, `obj` (free, rotated by `yaw`) and the floating hand, as one spec."""
-    return attach_hand(build_scene_spec(obj, yaw, free=True), cfg)
+def build_hand_scene(obj: SceneObject, cfg: HandConfig, yaw: float = 0.0,
+                     visual: bool = False) -> mujoco.MjSpec:
+    """The table, `obj` (free, rotated by `yaw`) and the floating hand, as one spec; the
+    hand's visual meshes only with `visual` (`attach_hand`)."""
+    return attach_hand(build_scene_spec(obj, yaw, free=True), cfg, visual)
 
 
-def compile_hand_scene(obj: SceneObject, cfg: HandConfig, yaw: float = 0.0
-                       ) -> mujoco.MjModel:
-    """Compiled `build_hand_scene` (about 25 ms, so compiling per trial is affordable)."""
-    spec = build_hand_scene(obj, cfg, yaw)
+def compile_hand_scene(obj: SceneObject, cfg: HandConfig, yaw: float = 0.0,
+                       visual: bool = False) -> mujoco.MjModel:
+    """Compiled `build_hand_scene` (2 ms on one core of the development machine, 5 ms with
+    `visual`)."""
+    spec = build_hand_scene(obj, cfg, yaw, visual)
     with _quiet_empty_prefix_warning():
         return spec.compile()
 
