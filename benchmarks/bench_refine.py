@@ -1,18 +1,26 @@
-"""Does refining the GAN's samples along the success ranker's gradient make them hold more
-often? (6-DOF GraspNet refines its sampled grasps with its evaluator's gradient.)
+"""Does refining the GAN's random sample by a learned score's gradient make it hold more often?
 
-On the training objects that train_success held out (its ranker never saw them), each of
-their simulated samples (`data/evaluation/success_trials.parquet`) is moved in position only:
-up to `--steps` steps of `--step-mm` along the gradient of the ranker's logit, each step kept
-only while the logit rises. The refined grasps are simulated under the same judge and compared
-with the originals, sample by sample and as the ranker's pick of each image. Needs
-`dvc repro train_success`:
+6-DOF GraspNet refines its sampled grasps by the gradient of its evaluator; discriminator-
+driven latent sampling (Che et al. 2020) moves a GAN's latents up its critic. Both are tried
+here on the stage's random sample of the 600 Table 1 test objects (the same objects, yaws and
+latents as evaluate_primitives), each refined grasp simulated under both protocols and paired
+with the committed Baseline records of the same objects:
 
-    python benchmarks/bench_refine.py [--steps 10] [--step-mm 1.0]
+- `--ranker STEPS,MM,DEG`: gradient ascent of the success ranker's logit (models/success) in
+  the grasp's pose, STEPS steps of MM/STEPS millimetres and DEG/STEPS degrees (a body-frame
+  rotation), the total held within MM and DEG; the type stays; a grasp whose score would not
+  rise stays as it was.
+- `--critic STEPS,ETA`: gradient ascent of the critic's score in the latent, STEPS steps of
+  length ETA, z kept in [-1, 1]; the grasp (its type too) is the generator's at the new z.
+
+Needs a `dvc repro` (the networks and data/evaluation/primitives_trials.parquet):
+
+    python benchmarks/bench_refine.py [--ranker 10,10,15 ...] [--critic 10,0.05 ...]
 """
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -20,94 +28,150 @@ import pandas as pd
 import torch
 import typer
 
-from graspwgan.baselines.ranker import RankerNet, grasp_features, load_ranker
-from graspwgan.core.grasp import POS
+from graspwgan.baselines.ranker import load_ranker
+from graspwgan.core.grasp import POS, QUAT, TYPE
 from graspwgan.core.params import Params
-from graspwgan.gan.success import held_out_objects
+from graspwgan.core.rotations import mat_to_quat, quat_to_mat
+from graspwgan.gan.latents import pool_size, steady_latents
+from graspwgan.gan.networks import from_network_space
+from graspwgan.gan.sampling import load_critic, load_generator, types_to_one_hot
 from graspwgan.objects.datasets import load_split
-from graspwgan.reports.tables import wilson_interval
-from graspwgan.scene.depth import render_at_yaws
-from graspwgan.sim.engine import evaluate_trials
+from graspwgan.reports.table1 import PROTOCOLS, gan_grasps
+from graspwgan.reports.tables import paired_difference
+from graspwgan.scene.depth import object_yaws, render_at_yaws
+from graspwgan.sim.engine import evaluate_trials, trial_engine
+
+TABLE1 = Path("data/evaluation/primitives_trials.parquet")
+RANKER = typer.Option([], help="STEPS,MM,DEG of ranker ascent (repeatable)")
+CRITIC = typer.Option([], help="STEPS,ETA of critic latent ascent (repeatable)")
 
 
-def refine(net: RankerNet, image: np.ndarray, grasps: np.ndarray, steps: int, step_m: float
-           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The grasps moved up the ranker's logit in position, greedily; their logits before and
-    after."""
-    n = len(grasps)
-    depth = torch.from_numpy(np.broadcast_to(image.reshape(1, -1), (n, image.size))
-                             .astype(np.float32).copy())
-    feats = torch.from_numpy(grasp_features(grasps, net.cfg))
-    scale = net.cfg.position_scale
-    with torch.no_grad():
-        start = net(depth, feats).numpy().copy()
-    best = start.copy()
-    active = np.ones(n, dtype=bool)
+def _rotation(w: torch.Tensor) -> torch.Tensor:
+    """(N, 3, 3) rotations exp([w]x) of rotation vectors w (N, 3)."""
+    z = torch.zeros_like(w[:, 0])
+    skew = torch.stack([torch.stack([z, -w[:, 2], w[:, 1]], 1),
+                        torch.stack([w[:, 2], z, -w[:, 0]], 1),
+                        torch.stack([-w[:, 1], w[:, 0], z], 1)], 1)
+    return torch.linalg.matrix_exp(skew)
+
+
+def _capped(v: torch.Tensor, cap: float) -> torch.Tensor:
+    return v * torch.clamp(cap / (v.norm(dim=1, keepdim=True) + 1e-12), max=1.0)
+
+
+def ranker_ascent(net, images: np.ndarray, grasps: np.ndarray, steps: int, mm: float,
+                  deg: float) -> np.ndarray:
+    """Each image's grasp moved up the ranker's logit (module docstring)."""
+    cfg, n = net.cfg, len(grasps)
+    depth = torch.from_numpy(np.asarray(images, np.float32).reshape(n, -1))
+    p0, r0 = torch.tensor(grasps[:, POS]), torch.tensor(quat_to_mat(grasps[:, QUAT]))
+    kind, center = torch.tensor(grasps[:, TYPE]), torch.tensor(cfg.position_center)
+
+    def logit(dp: torch.Tensor, w: torch.Tensor) -> torch.Tensor:
+        rot = (r0 @ _rotation(w)).reshape(n, 9)
+        features = torch.cat([(p0 + dp - center) / cfg.position_scale, rot, kind], 1)
+        return net.eval()(depth, features.float())
+
+    dp, w = torch.zeros(n, 3, dtype=torch.float64), torch.zeros(n, 3, dtype=torch.float64)
     for _ in range(steps):
-        pos = feats[:, :3].clone().requires_grad_(True)
-        score = net(depth, torch.cat([pos, feats[:, 3:]], dim=1))
-        (grad,) = torch.autograd.grad(score.sum(), pos)
-        unit = grad / grad.norm(dim=1, keepdim=True).clamp_min(1e-12)
-        trial = feats.clone()
-        trial[:, :3] = pos.detach() + (step_m / scale) * unit
+        dp, w = dp.requires_grad_(True), w.requires_grad_(True)
+        gp, gw = torch.autograd.grad(logit(dp, w).sum(), [dp, w])
         with torch.no_grad():
-            new = net(depth, trial).numpy()
-        take = active & (new > best)
-        active &= take
-        feats[take] = trial[take]
-        best[take] = new[take]
-        if not active.any():
-            break
+            dp = _capped(dp + mm / 1000 / steps * gp / (gp.norm(dim=1, keepdim=True) + 1e-12),
+                         mm / 1000)
+            w = _capped(w + math.radians(deg) / steps * gw / (gw.norm(dim=1, keepdim=True)
+                                                              + 1e-12), math.radians(deg))
+    with torch.no_grad():
+        rose = (logit(dp, w) > logit(dp * 0, w * 0)).numpy()
+        rot = (r0 @ _rotation(w)).numpy()
     out = grasps.copy()
-    out[:, POS] = feats[:, :3].numpy().astype(np.float64) * scale + np.asarray(
-        net.cfg.position_center)
-    return out, start, best
+    out[:, POS] = (p0 + dp).numpy()
+    out[:, QUAT] = np.stack([mat_to_quat(r) for r in rot])
+    out[~rose] = grasps[~rose]
+    return out
 
 
-def share(ok: pd.Series) -> str:
-    lo, hi = wilson_interval(int(ok.sum()), len(ok))
-    return f"{100 * ok.mean():.1f} % ({int(ok.sum())}/{len(ok)}; {100 * lo:.1f}-{100 * hi:.1f})"
+def critic_ascent(generator, critic, images: np.ndarray, seed: int, keep: float, steps: int,
+                  eta: float) -> np.ndarray:
+    """The generator's grasp at each image's latent moved up the critic (module docstring);
+    0 steps gives the stage's random sample."""
+    depth = torch.from_numpy(np.asarray(images, np.float32).reshape(len(images), -1))
+    with torch.no_grad():
+        features, judged = generator.encode(depth), critic.encode(depth)
+    dim = generator.cfg.latent_dim
+    drawn = torch.rand(len(depth), pool_size(1, keep), dim,
+                       generator=torch.Generator().manual_seed(seed)) * 2.0 - 1.0
+    z = steady_latents(generator, features, drawn, 1).reshape(-1, dim)
+    for _ in range(steps):
+        z = z.detach().requires_grad_(True)
+        (g,) = torch.autograd.grad(critic.head(generator.decode(z, features), judged).sum(), [z])
+        z = (z + eta * g / (g.norm(dim=1, keepdim=True) + 1e-12)).clamp(-1.0, 1.0)
+    heading = torch.from_numpy(generator.frame.headings(depth.numpy()))
+    with torch.no_grad():
+        net = generator.decode(z.detach(), features)
+        world = from_network_space(net, generator.cfg,
+                                   heading if generator.frame.kind != "world" else None)
+    return types_to_one_hot(world.numpy().astype(np.float64)[:, None])[:, 0]
 
 
-def main(steps: int = 10, step_mm: float = 1.0, params: Path = Path("params.yaml"),
-         ranker: Path = Path("models/success/primitives.pt"),
-         trials: Path = Path("data/evaluation/success_trials.parquet")) -> None:
-    p = Params.load(params)
-    cfg = p.train_success
-    net = load_ranker(ranker)
-    records = pd.read_parquet(trials)
-    held = held_out_objects(records["object_id"].tolist(), cfg.validation_share, cfg.seed)
-    part = records[records["object_id"].isin(held)].reset_index(drop=True)
-    objects = {o.object_id: o for o in load_split("primitives", "train")}
-    scenes = part.groupby("scene").first()
-    images = dict(zip(scenes.index, render_at_yaws([objects[i] for i in scenes["object_id"]],
-                                                   scenes["yaw"].to_numpy(), p.camera),
-                      strict=True))
-    refined, before, after = [], [], []
-    for scene, rows in part.groupby("scene", sort=False):
-        g, b, a = refine(net, images[scene], np.stack(rows["grasp"]), steps, step_mm / 1000)
-        refined.append(g)
-        before.append(b)
-        after.append(a)
-    grasps = np.concatenate(refined)
-    part = part.assign(before=np.concatenate(before), after=np.concatenate(after),
-                       moved=np.linalg.norm(grasps[:, POS] - np.stack(part["grasp"])[:, POS],
-                                            axis=1))
-    new = evaluate_trials([objects[i] for i in part["object_id"]], grasps, part["yaw"].to_numpy(),
-                          p.simulation, p.hand, progress=True)
-    part = part.assign(new_success=new["success"].to_numpy(bool),
-                       new_pushes=new["disturb_success"].to_numpy(bool))
-    print(f"{len(part)} samples of {part['scene'].nunique()} held-out images; moved median "
-          f"{1000 * part['moved'].median():.1f} mm (max {1000 * part['moved'].max():.1f}); "
-          f"logit median {np.median(part['before']):.2f} -> {np.median(part['after']):.2f}")
-    print(f"samples that hold: {share(part['success'])} -> {share(part['new_success'])}")
-    print(f"samples that survive the pushes: {share(part['disturb_success'])} -> "
-          f"{share(part['new_pushes'])}")
-    for name, score, ok, push in (("original", "before", "success", "disturb_success"),
-                                  ("refined", "after", "new_success", "new_pushes")):
-        pick = part.sort_values(["scene", score], ascending=[True, False]).groupby("scene").head(1)
-        print(f"ranker's pick of each image, {name}: holds {share(pick[ok])}, pushes "
-              f"{share(pick[push])}")
+def _settings(values: list[str], width: int) -> list[tuple[float, ...]]:
+    out = [tuple(float(x) for x in v.split(",")) for v in values]
+    if any(len(s) != width for s in out):
+        raise typer.BadParameter(f"each setting needs {width} comma-separated numbers")
+    return out
+
+
+def main(ranker: list[str] = RANKER, critic: list[str] = CRITIC) -> None:
+    p = Params.load(Path("params.yaml"))
+    cfg = p.evaluate_primitives
+    objects = load_split("primitives", "test")
+    yaws = object_yaws(len(objects), cfg.seed)
+    images = render_at_yaws(objects, yaws, p.camera)
+    generator, _ = load_generator("models/primitives")
+    random = gan_grasps(generator, images, 1, cfg.seed, cfg.latent_keep)[:, 0]
+    refined: dict[str, np.ndarray] = {}
+    for steps, mm, deg in _settings(ranker, 3):
+        refined[f"ranker ascent, {int(steps)} steps within {mm:g} mm / {deg:g} deg"] = \
+            ranker_ascent(load_ranker("models/success/primitives.pt"), images, random,
+                          int(steps), mm, deg)
+    net_critic = load_critic("models/primitives") if critic else None
+    if critic and not np.allclose(critic_ascent(generator, net_critic, images, cfg.seed,
+                                                cfg.latent_keep, 0, 0.0), random, atol=1e-6):
+        raise SystemExit("the latents drawn here are not evaluate_primitives' (its sampling "
+                         "changed?): fix critic_ascent's draw first")
+    for steps, eta in _settings(critic, 2):
+        if steps == 0:
+            raise typer.BadParameter("--critic needs at least one step")
+        refined[f"critic latent ascent, {int(steps)} steps of {eta:g}"] = critic_ascent(
+            generator, net_critic, images, cfg.seed, cfg.latent_keep, int(steps), eta)
+    report(p, objects, yaws, random, refined)
+
+
+def report(p: Params, objects: list, yaws: np.ndarray, random: np.ndarray,
+           refined: dict[str, np.ndarray]) -> None:
+    """Simulate each refinement and print it beside the committed random sample."""
+    committed = pd.read_parquet(TABLE1)
+    records = [committed[committed["method"].isin(["baseline", "gan"])]]
+    for name, grasps in refined.items():
+        with trial_engine(p.engine):
+            sim = evaluate_trials(list(objects), grasps, yaws, p.simulation, p.hand)
+        records.append(sim.assign(method=name))
+    table = pd.concat(records, ignore_index=True)
+    print(f"{len(objects)} Table 1 objects; success and minus the Baseline (paired, 95% "
+          "interval):")
+    for name in ["gan", *refined]:
+        part = table[table["method"] == name]
+        cells = [f"{col} {100 * part[col].mean():.1f} %, {100 * d['diff']:+.1f} "
+                 f"({100 * d['low']:+.1f} to {100 * d['high']:+.1f})" for col in PROTOCOLS
+                 for d in [paired_difference(table, name, "baseline", col)]]
+        moved = ""
+        if name in refined:
+            shift = np.linalg.norm(refined[name][:, POS] - random[:, POS], axis=1)
+            turned = (refined[name][:, TYPE].argmax(1) != random[:, TYPE].argmax(1)).mean()
+            moved = (f" [moved median {1000 * np.median(shift):.1f} mm, type changed on "
+                     f"{100 * turned:.0f} %]")
+        label = "random sample (committed)" if name == "gan" else name
+        print(f"  {label}: " + "; ".join(cells) + moved)
 
 
 if __name__ == "__main__":
