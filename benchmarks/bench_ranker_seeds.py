@@ -27,7 +27,12 @@ import typer
 
 from graspwgan.core.params import Params
 from graspwgan.gan.sampling import load_generator
-from graspwgan.gan.success import SampleTrials, fit_success_ranker, rank_samples
+from graspwgan.gan.success import (
+    SampleTrials,
+    fit_success_ranker,
+    rank_samples,
+    success_config,
+)
 from graspwgan.objects.datasets import load_split
 from graspwgan.reports.table1 import PROTOCOLS, gan_grasps
 from graspwgan.reports.tables import paired_difference
@@ -104,8 +109,7 @@ def print_rows(records: pd.DataFrame, names: list[str]) -> None:
 
 def main(seeds: list[int] = SEEDS, ensemble: int = 1) -> None:
     p = Params.load(Path("params.yaml"))
-    cfg = dataclasses.replace(p.train_success, ranker=dataclasses.replace(
-        p.train_success.ranker, near=p.camera.near, far=p.camera.far))
+    cfg = success_config(p.train_success, p.camera)
     data = training_samples(p)
     nets = {s: fit_success_ranker(data, dataclasses.replace(
         cfg, ranker=dataclasses.replace(cfg.ranker, seed=s)))[0] for s in seeds}

@@ -27,6 +27,7 @@ from graspwgan.gan.success import (
     held_out_objects,
     ranker_metrics,
     simulate_samples,
+    success_config,
     success_targets,
 )
 from graspwgan.objects.datasets import load_split
@@ -37,8 +38,7 @@ PARAMS = Path("params.yaml")
 
 def main(yaws: int = 2, seeds: int = 3) -> None:
     p = Params.load(PARAMS)
-    cfg = dataclasses.replace(p.train_success, yaws_per_object=yaws, ranker=dataclasses.replace(
-        p.train_success.ranker, near=p.camera.near, far=p.camera.far))
+    cfg = dataclasses.replace(success_config(p.train_success, p.camera), yaws_per_object=yaws)
     generator, _ = load_generator("models/primitives")
     with trial_engine(p.engine):
         data = simulate_samples(load_split("primitives", "train"), generator, cfg, p.camera,

@@ -1,7 +1,6 @@
 """Stage train_success: the success ranker of the primitives GAN's samples, learned from the
 generator's own samples of the training objects, simulated."""
 
-import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +12,7 @@ from graspwgan.core.params import Params
 from graspwgan.core.progress import make_progress, summary
 from graspwgan.core.runner import run_app
 from graspwgan.gan.sampling import load_generator
-from graspwgan.gan.success import fit_success_ranker, simulate_samples
+from graspwgan.gan.success import fit_success_ranker, simulate_samples, success_config
 from graspwgan.objects.datasets import load_split
 from graspwgan.sim.engine import trial_engine
 
@@ -25,8 +24,7 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitiv
          out: Path = Path("models/success/primitives.pt"),
          metrics_out: Path = Path("reports/metrics/success.json")) -> None:
     p = Params.load(params)
-    cfg = dataclasses.replace(p.train_success, ranker=dataclasses.replace(
-        p.train_success.ranker, near=p.camera.near, far=p.camera.far))
+    cfg = success_config(p.train_success, p.camera)
     generator, _ = load_generator(model)
     objects = load_split("primitives", "train")
     with trial_engine(p.engine):

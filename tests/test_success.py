@@ -24,6 +24,7 @@ from graspwgan.gan.success import (
     rank_samples,
     ranker_objects,
     simulate_samples,
+    success_config,
     success_targets,
 )
 from graspwgan.scene.spec import PrimitiveObject
@@ -33,10 +34,19 @@ from tests.conftest import PARAMS
 @pytest.fixture(scope="module")
 def cfg():
     p = Params.load(PARAMS)
-    ranker = dataclasses.replace(p.train_success.ranker, near=p.camera.near, far=p.camera.far,
-                                 epochs=40)
-    return dataclasses.replace(p.train_success, yaws_per_object=2, samples_per_image=3,
-                               ranker=ranker)
+    full = success_config(p.train_success, p.camera)
+    return dataclasses.replace(full, yaws_per_object=2, samples_per_image=3,
+                               ranker=dataclasses.replace(full.ranker, epochs=40))
+
+
+def test_the_ranker_scales_depth_by_the_cameras_range_and_keeps_the_rest():
+    p = Params.load(PARAMS)
+    camera = dataclasses.replace(p.camera, near=0.1, far=0.9)
+    cfg = success_config(p.train_success, camera)
+    assert (cfg.ranker.near, cfg.ranker.far) == (0.1, 0.9)
+    assert dataclasses.replace(cfg.ranker, near=p.train_success.ranker.near,
+                               far=p.train_success.ranker.far) == p.train_success.ranker
+    assert dataclasses.replace(cfg, ranker=p.train_success.ranker) == p.train_success
 
 
 def test_samples_of_every_object_and_yaw_are_simulated_and_repeat_with_the_seed(cfg, camera):

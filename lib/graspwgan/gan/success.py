@@ -19,7 +19,7 @@ ranker of holding alone is as glad of a grasp that the first push knocks loose.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
@@ -39,6 +39,12 @@ class SampleTrials:
 
     trials: pd.DataFrame   # object_id, scene, yaw, sample, grasp, success, disturb_success, ...
     images: np.ndarray     # (scenes, H, W); trials["scene"] indexes it
+
+
+def success_config(cfg: SuccessConfig, cam: CameraConfig) -> SuccessConfig:
+    """`train_success` with its ranker's depth range set to the camera's: the ranker scales
+    depth as the images it ranks were rendered, and params hold the range once, in `camera`."""
+    return replace(cfg, ranker=replace(cfg.ranker, near=cam.near, far=cam.far))
 
 
 def simulate_samples(objects: list[PrimitiveObject], generator: Generator, cfg: SuccessConfig,
