@@ -33,8 +33,12 @@ from graspwgan.core.grasp import POS, QUAT, TYPE
 from graspwgan.core.params import Params
 from graspwgan.core.rotations import mat_to_quat, quat_to_mat
 from graspwgan.gan.latents import pool_size, steady_latents
-from graspwgan.gan.networks import from_network_space
-from graspwgan.gan.sampling import load_critic, load_generator, types_to_one_hot
+from graspwgan.gan.sampling import (
+    load_critic,
+    load_generator,
+    sample_grasps,
+    types_to_one_hot,
+)
 from graspwgan.objects.datasets import load_split
 from graspwgan.reports.table1 import PROTOCOLS, gan_grasps
 from graspwgan.reports.tables import paired_difference
@@ -62,7 +66,7 @@ def _capped(v: torch.Tensor, cap: float) -> torch.Tensor:
 def ranker_ascent(net, images: np.ndarray, grasps: np.ndarray, steps: int, mm: float,
                   deg: float) -> np.ndarray:
     """Each image's grasp moved up the ranker's logit (module docstring)."""
-    cfg, n = net.cfg, len(grasps)
+    cfg, n, net = net.cfg, len(grasps), net.eval()
     depth = torch.from_numpy(np.asarray(images, np.float32).reshape(n, -1))
     p0, r0 = torch.tensor(grasps[:, POS]), torch.tensor(quat_to_mat(grasps[:, QUAT]))
     kind, center = torch.tensor(grasps[:, TYPE]), torch.tensor(cfg.position_center)
@@ -70,7 +74,7 @@ def ranker_ascent(net, images: np.ndarray, grasps: np.ndarray, steps: int, mm: f
     def logit(dp: torch.Tensor, w: torch.Tensor) -> torch.Tensor:
         rot = (r0 @ _rotation(w)).reshape(n, 9)
         features = torch.cat([(p0 + dp - center) / cfg.position_scale, rot, kind], 1)
-        return net.eval()(depth, features.float())
+        return net(depth, features.float())
 
     dp, w = torch.zeros(n, 3, dtype=torch.float64), torch.zeros(n, 3, dtype=torch.float64)
     for _ in range(steps):
@@ -94,7 +98,8 @@ def ranker_ascent(net, images: np.ndarray, grasps: np.ndarray, steps: int, mm: f
 def critic_ascent(generator, critic, images: np.ndarray, seed: int, keep: float, steps: int,
                   eta: float) -> np.ndarray:
     """The generator's grasp at each image's latent moved up the critic (module docstring);
-    0 steps gives the stage's random sample."""
+    0 steps gives the stage's random sample. The latents are drawn as `sample_grasps` draws
+    them; the grasps at the moved latents are `sample_grasps`' own."""
     depth = torch.from_numpy(np.asarray(images, np.float32).reshape(len(images), -1))
     with torch.no_grad():
         features, judged = generator.encode(depth), critic.encode(depth)
@@ -106,12 +111,8 @@ def critic_ascent(generator, critic, images: np.ndarray, seed: int, keep: float,
         z = z.detach().requires_grad_(True)
         (g,) = torch.autograd.grad(critic.head(generator.decode(z, features), judged).sum(), [z])
         z = (z + eta * g / (g.norm(dim=1, keepdim=True) + 1e-12)).clamp(-1.0, 1.0)
-    heading = torch.from_numpy(generator.frame.headings(depth.numpy()))
-    with torch.no_grad():
-        net = generator.decode(z.detach(), features)
-        world = from_network_space(net, generator.cfg,
-                                   heading if generator.frame.kind != "world" else None)
-    return types_to_one_hot(world.numpy().astype(np.float64)[:, None])[:, 0]
+    moved = z.detach().numpy()[:, None]
+    return types_to_one_hot(sample_grasps(generator, images, z=moved))[:, 0]
 
 
 def _settings(values: list[str], width: int) -> list[tuple[float, ...]]:
@@ -130,13 +131,13 @@ def main(ranker: list[str] = RANKER, critic: list[str] = CRITIC) -> None:
     generator, _ = load_generator("models/primitives")
     random = gan_grasps(generator, images, 1, cfg.seed, cfg.latent_keep)[:, 0]
     refined: dict[str, np.ndarray] = {}
+    net_ranker = load_ranker("models/success/primitives.pt") if ranker else None
     for steps, mm, deg in _settings(ranker, 3):
         refined[f"ranker ascent, {int(steps)} steps within {mm:g} mm / {deg:g} deg"] = \
-            ranker_ascent(load_ranker("models/success/primitives.pt"), images, random,
-                          int(steps), mm, deg)
+            ranker_ascent(net_ranker, images, random, int(steps), mm, deg)
     net_critic = load_critic("models/primitives") if critic else None
-    if critic and not np.allclose(critic_ascent(generator, net_critic, images, cfg.seed,
-                                                cfg.latent_keep, 0, 0.0), random, atol=1e-6):
+    if critic and not np.array_equal(critic_ascent(generator, net_critic, images, cfg.seed,
+                                                   cfg.latent_keep, 0, 0.0), random):
         raise SystemExit("the latents drawn here are not evaluate_primitives' (its sampling "
                          "changed?): fix critic_ascent's draw first")
     for steps, eta in _settings(critic, 2):

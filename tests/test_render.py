@@ -141,7 +141,6 @@ def test_render_model_is_the_trial_physics_with_the_visual_meshes(params):
     assert model.nmesh > cached.nmesh  # the hand's visual meshes, which trials leave out
     assert np.array_equal(model.body_mass, cached.body_mass)
     assert np.array_equal(model.body_inertia, cached.body_inertia)
-    assert np.array_equal(model.body_mass, cached.body_mass)
 
 
 # -- replay: argument and file errors, no GL needed --------------------------------------------
