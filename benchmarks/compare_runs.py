@@ -20,31 +20,22 @@ from pathlib import Path
 
 import pandas as pd
 
-from graspwgan.reports.tables import paired_difference
-
-PRIMITIVE_METRICS = {"lift and hold": "success", "with the pushes": "pushes"}
-YCB_METRICS = {"best of k": "best_of_k", "best of k, pushes": "best_of_k_pushed"}
+from graspwgan.reports.tables import PROTOCOLS, paired_difference
+from graspwgan.reports.ycb import PAIRED_METRICS
 
 
-def primitive_records(folder: Path) -> pd.DataFrame:
-    """Table 1's trial records of one run, with protocol 2's outcome as a column."""
-    records = pd.read_parquet(folder / "primitives_trials.parquet")
-    return records.assign(pushes=records["success"] & records["disturb_success"].fillna(False)
-                          .astype(bool))
-
-
-def paired_rows(a: pd.DataFrame, b: pd.DataFrame, metrics: dict[str, str], pair: list[str],
+def paired_rows(a: pd.DataFrame, b: pd.DataFrame, metrics: list[str], pair: list[str],
                 cluster: str | None, names: tuple[str, str]) -> list[dict[str, object]]:
     """One row per method both runs tried and metric: both rates and B − A, paired."""
     rows = []
     for method in [m for m in a["method"].unique() if m in set(b["method"])]:
-        both = pd.concat([a[a["method"] == method].assign(method="a"),
-                          b[b["method"] == method].assign(method="b")])
-        for label, column in metrics.items():
+        runs = a[a["method"] == method], b[b["method"] == method]
+        both = pd.concat([runs[0].assign(method="a"), runs[1].assign(method="b")])
+        for column in metrics:
             d = paired_difference(both, "b", "a", success=column, pair=pair, cluster=cluster)
-            rows.append({"method": method, "metric": label,
-                         names[0]: f"{100 * a.loc[a.method == method, column].mean():.1f}%",
-                         names[1]: f"{100 * b.loc[b.method == method, column].mean():.1f}%",
+            rows.append({"method": method, "metric": PROTOCOLS.get(column, column),
+                         names[0]: f"{100 * runs[0][column].mean():.1f}%",
+                         names[1]: f"{100 * runs[1][column].mean():.1f}%",
                          f"{names[1]} − {names[0]} (points, 95%)":
                              f"{100 * d['diff']:+.1f} ({100 * d['low']:+.1f} to "
                              f"{100 * d['high']:+.1f}), {d['pairs']} pairs"})
@@ -58,14 +49,14 @@ def main() -> None:
     parser.add_argument("--names", nargs=2, default=("A", "B"), help="the runs' names")
     args = parser.parse_args()
     names = tuple(args.names)
+    table1 = [pd.read_parquet(folder / "primitives_trials.parquet") for folder in (args.a, args.b)]
     sections = [("Table 1 (objects paired)",
-                 paired_rows(primitive_records(args.a), primitive_records(args.b),
-                             PRIMITIVE_METRICS, ["object_id"], None, names))]
+                 paired_rows(*table1, list(PROTOCOLS), ["object_id"], None, names))]
     if (args.a / "ycb_scenes.parquet").exists() and (args.b / "ycb_scenes.parquet").exists():
         ycb = [pd.read_parquet(folder / "ycb_scenes.parquet") for folder in (args.a, args.b)]
         sections.append(("YCB (scenes paired, clustered by object)",
-                         paired_rows(*ycb, YCB_METRICS, ["object_id", "scene"], "object_id",
-                                     names)))
+                         paired_rows(*ycb, list(PAIRED_METRICS), ["object_id", "scene"],
+                                     "object_id", names)))
     for title, rows in sections:
         print(f"\n## {title}\n\n{pd.DataFrame(rows).to_markdown(index=False)}")
 
