@@ -31,6 +31,7 @@ prep_ycb:
   masses: density
   density: 400.0
 model:
+  type_from: latent      # the generator's softmax picks the type (no type head then)
   grasp_points:          # as then: where the planner's grasps closed under the model's servos
     - [0.041, -0.072, 0.117]
     - [0.039, -0.077, 0.123]

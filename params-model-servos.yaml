@@ -11,6 +11,7 @@ planner:
 gpd:
   profile_servos: model
 model:
+  type_from: latent      # the generator's softmax picks the type (no type head then)
   grasp_points:            # where the planner's grasps close under these servos (params.yaml)
     - [0.041, -0.072, 0.117]
     - [0.039, -0.077, 0.123]

@@ -34,5 +34,6 @@ train:
     ema_decay: 0.0
     init_from: ""
 model:
+  type_from: latent      # the generator's softmax picks the type (no type head then)
   # the networks place the palm origin itself, not a grasp point of each type's fingers
   grasp_points: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]

@@ -87,6 +87,9 @@ model:                 # generator and critic (graspwgan.gan.networks), after th
     - [0.033, -0.087, 0.124]  # all_finger_precision
     - [-0.040, -0.047, 0.060]  # power (side wraps: the object axis, palm x up)
   frame_table_margin: 0.004  # m; train.<dataset>.frame footprint: points below this are the table
+  type_from: head      # head: a type head p(type | depth) picks the type by z_1's quantile and
+                       # the generator places a grasp of that type; latent: the generator's
+                       # softmax gives it from (z, depth), as the paper's (docs/gan.md, "A type head")
   position_center: [0.0, 0.0, 0.08]  # m; network position = (grasp point - center) / half_extent
   position_half_extent: [0.15, 0.15, 0.15]  # m; generator position = tanh(.) in these units
 

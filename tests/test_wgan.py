@@ -23,7 +23,8 @@ from graspwgan.core.params import ModelConfig, TrainConfig
 from graspwgan.core.rotations import quat_about_z
 from graspwgan.data.shards import ShardRows, write_shards
 from graspwgan.gan.batches import ShardDataError, ShardDataset
-from graspwgan.gan.networks import DepthRange, Generator
+from graspwgan.core.errors import ConfigError
+from graspwgan.gan.networks import DepthRange, Generator, quantile_types
 from graspwgan.gan.sampling import load_generator, sample_grasps, types_to_one_hot
 from graspwgan.gan.trainer import (
     build_state,
@@ -61,12 +62,13 @@ def toy_images() -> np.ndarray:
 
 
 def write_toy_shards(out: Path, per_image: int = 128, rows_per_shard: int = 100,
-                     seed: int = 0, modes: tuple[tuple[float, float, float], ...] = ((0, 0, 0),)
-                     ) -> Path:
+                     seed: int = 0, modes: tuple[tuple[float, float, float], ...] = ((0, 0, 0),),
+                     mode_types: tuple[int, ...] | None = None) -> Path:
     """Image k's grasps cluster around CENTRES[k] (σ = 1 cm), with their own rotation and type.
 
     With several `modes`, the grasps of each image take turns among CENTRES[k] + each offset;
     each turn is one rotation of object `toy<k>`, so its label set holds one grasp per mode.
+    With `mode_types`, mode j's grasps are of type mode_types[j] (else image k's are 3k).
     """
     rng = np.random.default_rng(seed)
     images, grasps, labels, ids, rotations = [], [], [], [], []
@@ -74,9 +76,10 @@ def write_toy_shards(out: Path, per_image: int = 128, rows_per_shard: int = 100,
         for i in range(per_image):
             quat = quat_about_z(k * np.pi / 2 + rng.normal(0, 0.05))
             position = centre + np.asarray(modes[i % len(modes)]) + rng.normal(0, 0.01, 3)
-            grasps.append(make_grasp(position, quat, 3 * k))
+            kind = 3 * k if mode_types is None else mode_types[i % len(modes)]
+            grasps.append(make_grasp(position, quat, kind))
             images.append(toy_images()[k])
-            labels.append(3 * k)
+            labels.append(kind)
             ids.append(f"toy{k}")
             rotations.append(i // len(modes))
     n = len(grasps)
@@ -232,6 +235,53 @@ def test_type_mix_term_has_weight_only_when_asked(toy_dir: Path) -> None:
     assert generator_step(state, depth, labels, TRAIN).keys() == {"generator_loss"}  # paper
 
 
+def test_quantile_types_split_z1_by_the_type_probabilities() -> None:
+    probs = torch.tensor([[0.1, 0.2, 0.3, 0.4]])
+    z = torch.tensor([[-1.0, 0.5], [-0.7, 0.5], [0.0, -0.3], [0.999, 0.0]])
+    types, pose_z = quantile_types(probs.expand(4, -1), z)
+    assert types.argmax(1).tolist() == [0, 1, 2, 3]
+    assert torch.allclose(pose_z[:, 1], z[:, 1])  # the other latents pass through
+    # u = 0.15 lies a quarter into type 1's interval [0.1, 0.3): z_1 -> -0.5
+    assert pose_z[1, 0].item() == pytest.approx(-0.5, abs=1e-6)
+    grid = torch.stack([torch.linspace(-1, 1, 10_001), torch.zeros(10_001)], dim=1)
+    types, pose_z = quantile_types(probs.expand(len(grid), -1), grid)
+    assert torch.allclose(types.mean(0), probs[0], atol=1e-3)
+    for t in range(4):  # given the type, z_1 is again uniform over [-1, 1]
+        within = pose_z[types[:, t] == 1, 0]
+        assert within.min() < -0.99 and within.max() > 0.99
+        assert abs(within.mean().item()) < 0.01
+
+
+def test_a_type_head_learns_each_images_types_and_places_each_type_at_its_own_mode(
+        tmp_path: Path) -> None:
+    """Each image's labels: two modes 20 cm apart, each of its own type (two-finger, power).
+    The head gives both types their share, and each type's samples land on its own mode."""
+    offsets = ((0.0, -0.1, 0.0), (0.0, 0.1, 0.0))
+    shards = write_toy_shards(tmp_path / "typed", modes=offsets, mode_types=(0, 3))
+    cfg = dataclasses.replace(TRAIN, epochs=60, lr=1e-3, best_of_many_weight=5.0,
+                              nearest_label_weight=5.0, type_mix_weight=1.0)
+    model = dataclasses.replace(MODEL, grasp_points=(MODEL.grasp_points[0],) * 4,
+                                type_from="head")
+    train(dataset(shards, cfg), model, cfg, DEPTH, tmp_path / "out")
+    generator = load_generator(tmp_path / "out")[0]
+    grasps = sample_grasps(generator, toy_images(), n_per_image=200, seed=5)
+    kinds = grasps[..., 7:].argmax(-1)
+    assert np.all(grasps[..., 7:].max(-1) == 1.0)  # one-hot: the head's draw, not a softmax
+    modes = CENTRES[:, None, None] + np.array(offsets)[None, None]  # (image, 1, mode, 3)
+    to_mode = np.linalg.norm(grasps[..., None, :3] - modes, axis=-1)  # (image, sample, mode)
+    for image in range(2):
+        for mode, kind in enumerate((0, 3)):
+            mine = kinds[image] == kind
+            assert 0.25 < mine.mean() < 0.75, (image, kind, mine.mean())
+            assert np.median(to_mode[image, mine, mode]) < 0.05, (image, kind)
+
+
+def test_a_type_head_needs_the_type_term_that_trains_it() -> None:
+    model = dataclasses.replace(MODEL, type_from="head")
+    with pytest.raises(ConfigError, match="type_mix_weight"):
+        build_state(model, TRAIN, DEPTH, torch.device("cpu"))
+
+
 def test_resume_continues_bit_for_bit(toy_dir: Path, tmp_path: Path) -> None:
     two = dataclasses.replace(TRAIN, epochs=2)
     train(dataset(toy_dir, two), MODEL, two, DEPTH, tmp_path / "straight")
@@ -356,7 +406,6 @@ def test_unreadable_or_diverged_model_files_are_named(tmp_path: Path) -> None:
 
 def test_init_from_starts_from_the_saved_networks_and_refuses_another_network(
         toy_dir: Path, tmp_path: Path) -> None:
-    from graspwgan.core.errors import ConfigError
     from graspwgan.gan.trainer import init_fingerprint, load_init
 
     train(dataset(toy_dir, TRAIN), MODEL, TRAIN, DEPTH, tmp_path / "first")

@@ -140,6 +140,9 @@ class ModelConfig:
     position_half_extent: tuple[float, ...] = field(metadata=bounded(gt=0, length=3))
     grasp_points: tuple[tuple[float, ...], ...] = field(metadata=bounded(length=len(GRASP_TYPES)))
     frame_table_margin: float = field(metadata=bounded(ge=0))
+    # latent: the generator's softmax picks the type from (z, depth), as the paper's;
+    # head: a type head p(type | depth) picks it by the quantile of z_1 (graspwgan.gan.networks)
+    type_from: Literal["latent", "head"] = "latent"
     # Not a params key: the trainer sets it from train.<dataset>.frame and the generator file
     # keeps it (graspwgan.gan.heading); "world" means no heading turn.
     frame: Literal["world", "footprint"] = "world"

@@ -17,7 +17,11 @@ Both networks take the raw depth image in metres and normalise it themselves
   apart). Quaternion and type are unchanged. The map is exactly invertible.
 
 Generator: (z ~ U[-1,1]^latent_dim, depth) → [p (tanh, network space), unit q with qw >= 0,
-softmax over the four types]; leaky ReLU; batch norm. Critic: (grasp, depth) → score; leaky
+softmax over the four types]; leaky ReLU; batch norm. With `model.type_from: head` the type is
+not one of its outputs: a type head gives p(type | depth), z_1's quantile under it picks the
+type (`quantile_types`), and the pose is generated for that type from the rest of z_1's range
+and the other latents. Each type then has the whole latent square for its poses, with no seam
+between two types for the pose to cross. Critic: (grasp, depth) → score; leaky
 ReLU; no batch norm (it would couple the samples of a batch and break the per-sample gradient
 penalty).
 """
@@ -148,11 +152,32 @@ def _mlp(sizes: list[int], slope: float, batch_norm: bool) -> nn.Sequential:
     return nn.Sequential(*layers)
 
 
+def quantile_types(probs: torch.Tensor, z: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Types (N, 4) one-hot and pose latents (N, dim) from type probabilities (N, 4) and z.
+
+    u = (z_1 + 1) / 2 falls in one type's interval of the cumulative probabilities; that is the
+    type, and u's place within the interval, stretched back to [-1, 1], replaces z_1. Given the
+    type, the pose latent is therefore U[-1,1]^dim again, and the type regions of z are bands
+    along z_1 as wide as their probabilities. Comparisons, not searchsorted: vmap and jacfwd
+    (graspwgan.gan.latents) go through it.
+    """
+    u = ((z[:, :1] + 1.0) / 2.0).clamp(0.0, 1.0)
+    upper = probs.cumsum(dim=1)
+    index = (u >= upper[:, :-1]).sum(dim=1, keepdim=True)
+    one_hot = (index == torch.arange(probs.shape[1], device=probs.device)).to(probs.dtype)
+    share = (probs * one_hot).sum(dim=1, keepdim=True)
+    lower = (upper * one_hot).sum(dim=1, keepdim=True) - share
+    within = ((u - lower) / share.clamp_min(1e-12)).clamp(0.0, 1.0)
+    return one_hot, torch.cat([2.0 * within - 1.0, z[:, 1:]], dim=1)
+
+
 class Generator(nn.Module):
     """(z, depth) → grasp in network space; `encode` once per image, `decode` per latent.
 
     `frame` reads each image's heading (the camera is needed for the footprint frame);
-    sampling turns the decoded grasps by it (graspwgan.gan.sampling).
+    sampling turns the decoded grasps by it (graspwgan.gan.sampling). With a type head
+    (`cfg.type_from == "head"`), `type_probs` is p(type | depth) and `decode_typed` places a
+    grasp of given types; training uses the two apart (graspwgan.gan.trainer).
     """
 
     def __init__(self, cfg: ModelConfig, depth_range: DepthRange,
@@ -161,19 +186,41 @@ class Generator(nn.Module):
         self.cfg, self.depth_range = cfg, depth_range
         self.frame = HeadingFrame(cfg.frame, cfg.frame_table_margin, camera)
         self.encoder = DepthEncoder(cfg, depth_range, batch_norm=True)
-        sizes = [cfg.latent_dim + cfg.depth_features, *cfg.generator_hidden]
+        typed = cfg.type_from == "head"
+        n_types = len(GRASP_TYPES)
+        sizes = [cfg.latent_dim + cfg.depth_features + (n_types if typed else 0),
+                 *cfg.generator_hidden]
         self.body = _mlp(sizes, cfg.leaky_slope, batch_norm=True)
-        self.out = nn.Linear(sizes[-1], GRASP_DIM)
+        self.out = nn.Linear(sizes[-1], GRASP_DIM - n_types if typed else GRASP_DIM)
+        self.type_head = nn.Linear(cfg.depth_features, n_types) if typed else None
 
     def encode(self, depth: torch.Tensor) -> torch.Tensor:
         return self.encoder(depth)
 
+    def type_probs(self, features: torch.Tensor) -> torch.Tensor:
+        """p(type | depth) (N, 4) of the type head; only with `type_from: head`."""
+        if self.type_head is None:
+            raise ConfigError("this generator has no type head (model.type_from: latent)")
+        return torch.softmax(self.type_head(features), dim=1)
+
     def decode(self, z: torch.Tensor, features: torch.Tensor) -> torch.Tensor:
-        raw = self.out(self.body(torch.cat([z, features], dim=1)))
+        if self.type_head is None:
+            return self._grasp(self.out(self.body(torch.cat([z, features], dim=1))), None)
+        types, pose_z = quantile_types(self.type_probs(features), z)
+        return self.decode_typed(pose_z, features, types)
+
+    def decode_typed(self, z: torch.Tensor, features: torch.Tensor, types: torch.Tensor
+                     ) -> torch.Tensor:
+        """Grasps of the given types (N, 4, one-hot) from pose latents; type head only."""
+        return self._grasp(self.out(self.body(torch.cat([z, features, types], dim=1))), types)
+
+    @staticmethod
+    def _grasp(raw: torch.Tensor, types: torch.Tensor | None) -> torch.Tensor:
         position = torch.tanh(raw[:, :3])
         quat = nn.functional.normalize(raw[:, 3:7], dim=1, eps=1e-8)
         quat = torch.where(quat[:, :1] < 0, -quat, quat)
-        types = torch.softmax(raw[:, 7:], dim=1)
+        if types is None:
+            types = torch.softmax(raw[:, 7:], dim=1)
         return torch.cat([position, quat, types], dim=1)
 
     def forward(self, z: torch.Tensor, depth: torch.Tensor) -> torch.Tensor:

@@ -127,6 +127,9 @@ def build_state(model_cfg: ModelConfig, train_cfg: TrainConfig, depth_range: Dep
 
     The networks' frame is the dataset's (`train_cfg.frame`), whatever `model_cfg.frame` says.
     """
+    if model_cfg.type_from == "head" and train_cfg.type_mix_weight <= 0:
+        raise ConfigError("model.type_from: head needs train.<dataset>.type_mix_weight > 0: "
+                          "that term is what trains the type head")
     model_cfg = replace(model_cfg, frame=train_cfg.frame)
     torch.manual_seed(train_cfg.seed)
     generator = Generator(model_cfg, depth_range, camera).to(device)
@@ -239,7 +242,7 @@ def critic_step(state: TrainState, depth: torch.Tensor, real: torch.Tensor,
     z = uniform_latent(n, state.generator.cfg.latent_dim, state.noise, device)
     alpha = torch.rand(n, 1, generator=state.noise).to(device)
     with torch.no_grad():
-        fake = state.generator(z, depth)
+        fake = generated(state.generator, z, state.generator.encode(depth), real[:, TYPE])
     features = state.critic.encode(depth)
     real_score = state.critic.head(real, features).mean()
     fake_score = state.critic.head(fake, features).mean()
@@ -251,6 +254,28 @@ def critic_step(state: TrainState, depth: torch.Tensor, real: torch.Tensor,
     state.opt_c.step()
     return {"critic_loss": loss.item(), "wasserstein": (real_score - fake_score).item(),
             "gradient_penalty": gp.item()}
+
+
+def generated(generator: Generator, z: torch.Tensor, features: torch.Tensor,
+              types: torch.Tensor) -> torch.Tensor:
+    """Generated grasps to set against real ones of `types` (N, 4).
+
+    Without a type head the generator chooses each type, as the paper's. With one
+    (`model.type_from: head`) it places a grasp of the real row's type: the critic and the
+    distance terms judge the pose given the type, and the type head learns p(type | depth)
+    apart, by likelihood (`type_head_nll`), so the types of fake and real rows match.
+    """
+    if generator.type_head is None:
+        return generator.decode(z, features)
+    return generator.decode_typed(z, features, types)
+
+
+def type_head_nll(generator: Generator, features: torch.Tensor, own_types: torch.Tensor
+                  ) -> torch.Tensor:
+    """Mean −log p(own type | depth) of the type head: over the rows of one image, the
+    cross-entropy of its label set's type histogram against the head's distribution."""
+    own = (generator.type_probs(features) * own_types).sum(dim=1)
+    return -torch.log(own + 1e-12).mean()
 
 
 def grasp_distance(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
@@ -298,6 +323,8 @@ def generator_step(state: TrainState, depth: torch.Tensor, labels: torch.Tensor,
       type that the labels hold at the pose of another keeps its share of z. The distance terms
       cannot do that: at a pose labelled with several types the nearest label is always one of
       the sample's own type, and a saturated softmax passes no gradient back to a dropped type.
+      With a type head the samples are of the row's own type (`generated`), and the term is
+      the head's likelihood of that type instead (`type_head_nll`): the same cross-entropy.
 
     The critic's depth features carry no gradient to G.
     """
@@ -309,7 +336,8 @@ def generator_step(state: TrainState, depth: torch.Tensor, labels: torch.Tensor,
     with torch.no_grad():
         features = state.critic.encode(depth)
     own = state.generator.encode(depth)
-    fake = state.generator.decode(z, own.repeat_interleave(k, dim=0))
+    fake = generated(state.generator, z, own.repeat_interleave(k, dim=0),
+                     labels[:, 0, TYPE].repeat_interleave(k, dim=0))
     adversarial = -state.critic.head(fake, features.repeat_interleave(k, dim=0)).mean()
     losses = {"generator_loss": adversarial.item()}
     loss = adversarial
@@ -325,7 +353,9 @@ def generator_step(state: TrainState, depth: torch.Tensor, labels: torch.Tensor,
         loss = loss + cfg.nearest_label_weight * nearest_label
         losses["nearest_label"] = nearest_label.item()
     if cfg.type_mix_weight > 0:
-        type_mix = type_mix_nll(per_image[..., TYPE], labels[:, 0, TYPE])
+        type_mix = (type_mix_nll(per_image[..., TYPE], labels[:, 0, TYPE])
+                    if state.generator.type_head is None
+                    else type_head_nll(state.generator, own, labels[:, 0, TYPE]))
         loss = loss + cfg.type_mix_weight * type_mix
         losses["type_mix"] = type_mix.item()
     state.opt_g.zero_grad(set_to_none=True)
