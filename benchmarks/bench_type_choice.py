@@ -1,0 +1,140 @@
+"""Is the GAN's gap to the Baseline its choice of grasp type or its placing of the grasp?
+
+With the type head (`model.type_from: head`) the generator places a grasp of any type it is
+given, so the two can be told apart. For each Table 1 test object (the stage's objects, yaws
+and images) this draws one latent per `--seeds` value and simulates, under both protocols, the
+grasp the generator places with:
+
+- `head`: the type z_1's quantile picks under p(type | depth): the random sample as Table 1
+  draws it (from another seed);
+- `head's argmax`: the most probable type under p(type | depth);
+- `planner's type`: the type of the planner's top grasp on the true shape (the Baseline's;
+  the head's own where the planner declines the object). It uses what the GAN cannot see,
+  so it is a diagnostic, not a method;
+
+each with the same pose latent (z_1 stretched within its type's band, z_2 as drawn), and the
+Baseline itself, paired per object (an object's latent draws one cluster). Over several draws
+the `head` line is the random sample's expected success, which one draw per object (Table 1's)
+only estimates. Needs the trained generator (`dvc repro train@primitives`):
+
+    python benchmarks/bench_type_choice.py [--seeds 0 1 2 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import torch
+
+from graspwgan.core.grasp import GRASP_TYPES, QUAT, grasp_type_index, rotate_grasps_about_z
+from graspwgan.core.params import Params
+from graspwgan.core.rotations import quat_canonical
+from graspwgan.gan.networks import Generator, from_network_space, quantile_types
+from graspwgan.gan.sampling import load_generator
+from graspwgan.objects.datasets import load_split
+from graspwgan.reports.table1 import planner_top_grasp
+from graspwgan.reports.tables import paired_difference
+from graspwgan.scene.depth import object_yaws, render_at_yaws
+from graspwgan.sim.engine import evaluate_trials
+
+
+def typed_grasps(generator: Generator, images: np.ndarray, z: np.ndarray,
+                 types: np.ndarray | None) -> np.ndarray:
+    """(N, 11) world-frame grasps placed for `types` (N,) (None: the head's quantile types)
+    from one latent per image, its pose latent the quantile's (as sampling does)."""
+    depth = torch.from_numpy(images.reshape(len(images), -1).astype(np.float32))
+    with torch.inference_mode():
+        features = generator.encode(depth)
+        drawn, pose_z = quantile_types(generator.type_probs(features), torch.from_numpy(z))
+        chosen = drawn if types is None else torch.eye(len(GRASP_TYPES))[types]
+        net = generator.decode_typed(pose_z, features, chosen)
+        heading = None
+        if generator.frame.kind != "world":
+            heading = torch.from_numpy(generator.frame.headings(depth.numpy()))
+        grasps = from_network_space(net, generator.cfg, heading).numpy().astype(np.float64)
+    grasps[:, QUAT] = quat_canonical(grasps[:, QUAT])
+    return grasps
+
+
+def head_argmax(generator: Generator, images: np.ndarray) -> np.ndarray:
+    """(N,) the most probable type of each image under the type head."""
+    depth = torch.from_numpy(images.reshape(len(images), -1).astype(np.float32))
+    with torch.inference_mode():
+        return generator.type_probs(generator.encode(depth)).argmax(dim=1).numpy()
+
+
+def planner_grasps(objects: list, yaws: np.ndarray, planner_cfg) -> np.ndarray:
+    """(N, 11) the Baseline's grasps: the planner's top grasp turned by each object's yaw
+    (NaN where it declines), as Table 1's."""
+    return np.stack([rotate_grasps_about_z(planner_top_grasp(o, planner_cfg), float(y))[0]
+                     for o, y in zip(objects, yaws, strict=True)])
+
+
+def summary(records: pd.DataFrame, name: str, counts: np.ndarray) -> str:
+    """One line: the way's type counts and its success under both protocols, paired."""
+    mine = records[records["method"] == name]
+    cells = [f"{name}: types " + ", ".join(
+        f"{t} {n}" for t, n in zip(GRASP_TYPES, counts, strict=True))]
+    for column in ("success", "disturb_success"):
+        d = paired_difference(records, name, "baseline", success=column,
+                              pair=["object_id", "seed"], cluster="object_id")
+        cells.append(f"{column} {100 * mine[column].mean():.1f} % (minus the Baseline "
+                     f"{100 * d['diff']:+.1f}, {100 * d['low']:+.1f} to {100 * d['high']:+.1f})")
+    return "; ".join(cells)
+
+
+def run(params: Path, model: Path, seeds: list[int]) -> None:
+    """Print each way of choosing the type: its type counts and its success under both
+    protocols, paired against the Baseline."""
+    p = Params.load(params)
+    generator, _ = load_generator(model)
+    if generator.type_head is None:
+        raise SystemExit(f"{model}: no type head (model.type_from: latent); nothing to compare")
+    objects = load_split("primitives", "test")
+    yaws = object_yaws(len(objects), p.evaluate_primitives.seed)
+    images = render_at_yaws(objects, yaws, p.camera)
+    ids = [o.object_id for o in objects]
+    baseline = planner_grasps(objects, yaws, p.planner)
+    declined = ~np.isfinite(baseline).all(axis=1)
+    base = evaluate_trials(objects, baseline, yaws, p.simulation, p.hand).assign(
+        method="baseline", object_id=ids)
+    argmax = head_argmax(generator, images)
+    records, counts = [], {}
+    for seed in seeds:
+        z = np.random.default_rng(seed).uniform(-1, 1, (len(objects), generator.cfg.latent_dim))
+        z = z.astype(np.float32)
+        own = grasp_type_index(typed_grasps(generator, images, z, None))
+        ways = {"head": None, "head's argmax": argmax,
+                "planner's type": np.where(declined, own,
+                                           grasp_type_index(np.nan_to_num(baseline)))}
+        records.append(base.assign(seed=seed))
+        for name, types in ways.items():
+            grasps = typed_grasps(generator, images, z, types)
+            t = evaluate_trials(objects, grasps, yaws, p.simulation, p.hand)
+            records.append(t.assign(method=name, object_id=ids, seed=seed))
+            counts[name] = counts.get(name, 0) + np.bincount(grasp_type_index(grasps),
+                                                             minlength=len(GRASP_TYPES))
+    table = pd.concat(records, ignore_index=True)
+    print(f"{len(objects)} test objects x {len(seeds)} latent draws")
+    for name in counts:
+        print(summary(table, name, counts[name]))
+    print(f"Baseline: success {100 * base['success'].mean():.1f} %, disturb_success "
+          f"{100 * base['disturb_success'].mean():.1f} % of {len(objects)} "
+          f"({int(declined.sum())} declined)")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
+    parser.add_argument("--model", type=Path, default=Path("models/primitives"))
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3],
+                        help="one latent draw per object for each")
+    args = parser.parse_args()
+    run(args.params, args.model, args.seeds)
+
+
+if __name__ == "__main__":
+    main()
