@@ -18,12 +18,12 @@ from typer.testing import CliRunner
 from graspwgan.cli import app
 from graspwgan.core.atomic import output_set
 from graspwgan.core.config import load_section
+from graspwgan.core.errors import ConfigError
 from graspwgan.core.grasp import make_grasp, validation_error
 from graspwgan.core.params import ModelConfig, TrainConfig
 from graspwgan.core.rotations import quat_about_z
 from graspwgan.data.shards import ShardRows, write_shards
 from graspwgan.gan.batches import ShardDataError, ShardDataset
-from graspwgan.core.errors import ConfigError
 from graspwgan.gan.networks import DepthRange, Generator, quantile_types
 from graspwgan.gan.sampling import load_generator, sample_grasps, types_to_one_hot
 from graspwgan.gan.trainer import (
