@@ -263,19 +263,12 @@ def generated(generator: Generator, z: torch.Tensor, features: torch.Tensor,
     Without a type head the generator chooses each type, as the paper's. With one
     (`model.type_from: head`) it places a grasp of the real row's type: the critic and the
     distance terms judge the pose given the type, and the type head learns p(type | depth)
-    apart, by likelihood (`type_head_nll`), so the types of fake and real rows match.
+    apart, by the type term (`type_mix_nll` of its distribution), so the types of fake and
+    real rows match.
     """
     if generator.type_head is None:
         return generator.decode(z, features)
     return generator.decode_typed(z, features, types)
-
-
-def type_head_nll(generator: Generator, features: torch.Tensor, own_types: torch.Tensor
-                  ) -> torch.Tensor:
-    """Mean −log p(own type | depth) of the type head: over the rows of one image, the
-    cross-entropy of its label set's type histogram against the head's distribution."""
-    own = (generator.type_probs(features) * own_types).sum(dim=1)
-    return -torch.log(own + 1e-12).mean()
 
 
 def grasp_distance(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
@@ -324,7 +317,8 @@ def generator_step(state: TrainState, depth: torch.Tensor, labels: torch.Tensor,
       cannot do that: at a pose labelled with several types the nearest label is always one of
       the sample's own type, and a saturated softmax passes no gradient back to a dropped type.
       With a type head the samples are of the row's own type (`generated`), and the term is
-      the head's likelihood of that type instead (`type_head_nll`): the same cross-entropy.
+      the head's likelihood of that type instead: the same cross-entropy, the head's p(type |
+      depth) standing for the samples' mixture.
 
     The critic's depth features carry no gradient to G.
     """
@@ -353,9 +347,9 @@ def generator_step(state: TrainState, depth: torch.Tensor, labels: torch.Tensor,
         loss = loss + cfg.nearest_label_weight * nearest_label
         losses["nearest_label"] = nearest_label.item()
     if cfg.type_mix_weight > 0:
-        type_mix = (type_mix_nll(per_image[..., TYPE], labels[:, 0, TYPE])
-                    if state.generator.type_head is None
-                    else type_head_nll(state.generator, own, labels[:, 0, TYPE]))
+        mixture = (per_image[..., TYPE] if state.generator.type_head is None
+                   else state.generator.type_probs(own)[:, None])
+        type_mix = type_mix_nll(mixture, labels[:, 0, TYPE])
         loss = loss + cfg.type_mix_weight * type_mix
         losses["type_mix"] = type_mix.item()
     state.opt_g.zero_grad(set_to_none=True)
