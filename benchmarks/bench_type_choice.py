@@ -102,17 +102,17 @@ def run(params: Path, model: Path, seeds: list[int]) -> None:
     base = evaluate_trials(objects, baseline, yaws, p.simulation, p.hand).assign(
         method="baseline", object_id=ids)
     argmax = head_argmax(generator, images)
+    planner_types = grasp_type_index(np.nan_to_num(baseline))
     records, counts = [], {}
     for seed in seeds:
         z = np.random.default_rng(seed).uniform(-1, 1, (len(objects), generator.cfg.latent_dim))
         z = z.astype(np.float32)
-        own = grasp_type_index(typed_grasps(generator, images, z, None))
+        drawn = typed_grasps(generator, images, z, None)
         ways = {"head": None, "head's argmax": argmax,
-                "planner's type": np.where(declined, own,
-                                           grasp_type_index(np.nan_to_num(baseline)))}
+                "planner's type": np.where(declined, grasp_type_index(drawn), planner_types)}
         records.append(base.assign(seed=seed))
         for name, types in ways.items():
-            grasps = typed_grasps(generator, images, z, types)
+            grasps = drawn if types is None else typed_grasps(generator, images, z, types)
             t = evaluate_trials(objects, grasps, yaws, p.simulation, p.hand)
             records.append(t.assign(method=name, object_id=ids, seed=seed))
             counts[name] = counts.get(name, 0) + np.bincount(grasp_type_index(grasps),
