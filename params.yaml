@@ -328,6 +328,9 @@ train:                 # stage train@<dataset> (graspwgan.gan.trainer): conditio
     type_mix_weight: 1.0  # ... += this x -log(each label's type under the mean type of its
                        # image's samples): keeps a type labelled at another's pose (0: the paper's)
     samples_per_image: 8  # frame, symmetry and these: GAN 78.7% -> 93.0% (docs/gan.md, run BQ)
+    type_labels: all   # the labels whose types the type term teaches: all | pushes (those that
+                       # also survived the pushes, label_primitives' `pushes`); the pose learns
+                       # from all (docs/gan.md, "Types from the labels that survive the pushes")
     seed: 0
     device: auto       # auto | cpu | cuda (auto = cuda when available)
     checkpoint_every: 1  # epochs between checkpoints (models/<dataset>/checkpoint.pt)
@@ -352,6 +355,7 @@ train:                 # stage train@<dataset> (graspwgan.gan.trainer): conditio
     nearest_label_weight: 5.0
     type_mix_weight: 1.0
     samples_per_image: 8
+    type_labels: all   # YCB labels carry no pushes outcome (sample_ycb runs protocol 1 alone)
     seed: 0
     device: auto
     checkpoint_every: 20

@@ -58,7 +58,7 @@ def worker(shards: Path, epochs: int, threads: int, out: Path) -> None:
     frame = HeadingFrame(cfg.frame, p.model.frame_table_margin, p.camera)
     data = ShardDataset(shards, cfg.batch_size, cfg.seed, cfg.max_rows_in_memory, frame)
     train(data, p.model, cfg, DepthRange(p.camera.near, p.camera.far), out, camera=p.camera)
-    depth, _ = load_shard(sorted(shards.glob("*.parquet"))[0])
+    depth, *_ = load_shard(sorted(shards.glob("*.parquet"))[0])
     images = depth[np.linspace(0, len(depth) - 1, IMAGES).astype(int)]
     generator, _ = load_generator(out)
     grasps = sample_grasps(generator.eval(), images, SAMPLES, seed=7)

@@ -3,6 +3,7 @@
 import dataclasses
 
 import numpy as np
+import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
@@ -11,7 +12,13 @@ from graspwgan.core.params import AugmentConfig
 from graspwgan.core.rotations import quat_about_z, quat_conj, quat_mul, quat_to_mat
 from graspwgan.data.augment import augment_objects, object_phase, rotation_angles
 from graspwgan.data.labels import labels_table
-from graspwgan.data.shards import SHARD_SCHEMA, read_shard_arrays, validate_shards, write_shards
+from graspwgan.data.shards import (
+    PUSHES_UNKNOWN,
+    SHARD_SCHEMA,
+    read_shard_arrays,
+    validate_shards,
+    write_shards,
+)
 from graspwgan.scene.depth import render_depth
 from graspwgan.scene.spec import PrimitiveObject
 
@@ -97,6 +104,19 @@ def test_augment_rows_depth_and_shards(tmp_path, camera):
     back = read_shard_arrays(paths[0])
     np.testing.assert_allclose(back["grasp"], rows.grasp[:7])
     assert back["depth"].shape == (7, 1024)
+
+
+def test_each_row_keeps_its_labels_pushes_outcome(tmp_path, camera):
+    """Survived, failed and not run travel from the labels table to the shards unchanged."""
+    objs, labels = _labels(np.random.default_rng(3))
+    labels["pushes"] = pd.Series([True, False, None, True, False], dtype=object)
+    cfg = AugmentConfig(rotations=2, rows_per_shard=100, phase="random", seed=0)
+    rows = augment_objects(objs, labels, camera, cfg, "toy", progress=False)
+    by_object = {"box-0": [1, 0], "ball-0": [PUSHES_UNKNOWN, 1, 0]}
+    want = [code for o in ("box-0", "ball-0") for _ in range(2) for code in by_object[o]]
+    assert rows.pushes.tolist() == want
+    write_shards(rows, tmp_path / "shards", 100)
+    assert read_shard_arrays(tmp_path / "shards" / "train-00000.parquet")["pushes"].tolist() == want
 
 
 def test_non_finite_grasp_is_refused(tmp_path, camera):

@@ -17,6 +17,7 @@ from graspwgan.data.labels import (
     labels_table,
     passed,
     select_modes,
+    with_pushes,
 )
 
 POINTS = np.array([[0.0, -0.08, 0.1]] * 3 + [[-0.04, -0.047, 0.06]])
@@ -82,3 +83,24 @@ def test_a_label_under_the_pushes_protocol_must_also_survive_the_pushes():
                            "disturb_success": [True, False, False]})
     assert passed(trials, "firm").tolist() == [True, True, False]
     assert passed(trials, "pushes").tolist() == [True, False, False]
+
+
+def test_each_label_carries_whether_it_survived_the_pushes():
+    """A label's pushes outcome comes from its own candidate's trial, through the mode choice,
+    so that training can ask it of the labels that teach the type; unknown without pushes."""
+    held = _table({"a": [top_pinch(THREE, 0), top_pinch(ALL, 0)], "b": [top_pinch(THREE, 0)]})
+    held.index = [10, 11, 12]  # candidate indices, as simulate_all keeps them
+    trials = pd.DataFrame({"candidate": [12, 10, 11], "disturb_success": [True, False, True]})
+    marked = with_pushes(held, trials, disturbance=True)
+    assert marked["pushes"].tolist() == [False, True, True]
+    assert with_pushes(held, trials, disturbance=False)["pushes"].isna().all()
+    cfg = PrimitiveLabelConfig(top_k=2, sim_filter=True, selection="modes", mode_radius=0.02,
+                               mode_angle_deg=30.0, protocol="firm", robust_trials=0,
+                               robust_position=0.0, robust_angle_deg=0.0,
+                               robust_min_share=1.0, seed=0)
+    labels = keep_modes(marked, cfg, POINTS)
+    assert labels.set_index(["object_id", "grasp_type"])["pushes"].to_dict() == {
+        ("a", THREE): False, ("a", ALL): True, ("b", THREE): True}
+    assert label_set_stats(labels)["surviving_pushes"] == {
+        "three_finger_precision": {"labels": 2, "survived": 1},
+        "all_finger_precision": {"labels": 1, "survived": 1}}

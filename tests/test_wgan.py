@@ -24,10 +24,11 @@ from graspwgan.core.params import ModelConfig, TrainConfig
 from graspwgan.core.rotations import quat_about_z
 from graspwgan.data.shards import ShardRows, write_shards
 from graspwgan.gan.batches import ShardDataError, ShardDataset
-from graspwgan.gan.networks import DepthRange, Generator, quantile_types
+from graspwgan.gan.networks import DepthRange, Generator, from_network_space, quantile_types
 from graspwgan.gan.sampling import load_generator, sample_grasps, types_to_one_hot
 from graspwgan.gan.trainer import (
     build_state,
+    check_type_labels,
     generator_step,
     gradient_penalty,
     grasp_distance,
@@ -49,7 +50,7 @@ TRAIN = TrainConfig(epochs=1, batch_size=32, lr=1e-4, beta1=0.5, beta2=0.9, n_cr
                     max_rows_in_memory=10_000, threads=2, lr_decay="none", ema_decay=0.0,
                     bn_batches=50, symmetry="none", frame="world", best_of_many_weight=0.0,
                     nearest_label_weight=0.0, type_mix_weight=0.0, samples_per_image=8,
-                    init_from="")
+                    type_labels="all", init_from="")
 CENTRES = np.array([[0.15, 0.0, 0.10], [-0.15, 0.05, 0.15]])
 
 
@@ -63,12 +64,14 @@ def toy_images() -> np.ndarray:
 
 def write_toy_shards(out: Path, per_image: int = 128, rows_per_shard: int = 100,
                      seed: int = 0, modes: tuple[tuple[float, float, float], ...] = ((0, 0, 0),),
-                     mode_types: tuple[int, ...] | None = None) -> Path:
+                     mode_types: tuple[int, ...] | None = None,
+                     mode_pushes: tuple[int, ...] | None = None) -> Path:
     """Image k's grasps cluster around CENTRES[k] (σ = 1 cm), with their own rotation and type.
 
     With several `modes`, the grasps of each image take turns among CENTRES[k] + each offset;
     each turn is one rotation of object `toy<k>`, so its label set holds one grasp per mode.
-    With `mode_types`, mode j's grasps are of type mode_types[j] (else image k's are 3k).
+    With `mode_types`, mode j's grasps are of type mode_types[j] (else image k's are 3k); with
+    `mode_pushes`, their pushes outcome is mode_pushes[j] (else not run).
     """
     rng = np.random.default_rng(seed)
     images, grasps, labels, ids, rotations = [], [], [], [], []
@@ -87,7 +90,8 @@ def write_toy_shards(out: Path, per_image: int = 128, rows_per_shard: int = 100,
         object_id=ids, dataset=["toy"] * n,
         rotation=np.array(rotations, np.int16), angle=np.zeros(n, np.float32),
         depth=np.array(images, np.float32), grasp=np.array(grasps, np.float32),
-        grasp_type=np.array(labels, np.int8), source=["test"] * n)
+        grasp_type=np.array(labels, np.int8), source=["test"] * n,
+        pushes=None if mode_pushes is None else np.resize(np.array(mode_pushes, np.int8), n))
     write_shards(rows, out, rows_per_shard)
     return out
 
@@ -276,6 +280,48 @@ def test_a_type_head_learns_each_images_types_and_places_each_type_at_its_own_mo
             assert np.median(to_mode[image, mine, mode]) < 0.05, (image, kind)
 
 
+def test_type_labels_pushes_teaches_the_surviving_type_and_the_poses_of_all(
+        tmp_path: Path) -> None:
+    """As above, but only mode 0's labels survived the pushes. With `type_labels: pushes` the
+    head draws mode 0's type, and a grasp of the other type, asked for, still lands on mode 1:
+    the pose is learnt from every label."""
+    offsets = ((0.0, -0.1, 0.0), (0.0, 0.1, 0.0))
+    shards = write_toy_shards(tmp_path / "typed", modes=offsets, mode_types=(0, 3),
+                              mode_pushes=(1, 0))
+    cfg = dataclasses.replace(TRAIN, epochs=120, lr=1e-3, best_of_many_weight=5.0,
+                              nearest_label_weight=5.0, type_mix_weight=1.0,
+                              type_labels="pushes")  # 60 epochs: one image's modes not yet met
+    model = dataclasses.replace(MODEL, grasp_points=(MODEL.grasp_points[0],) * 4,
+                                type_from="head")
+    train(dataset(shards, cfg), model, cfg, DEPTH, tmp_path / "out")
+    generator = load_generator(tmp_path / "out")[0]
+    drawn = sample_grasps(generator, toy_images(), n_per_image=200, seed=5)
+    assert np.all((drawn[..., 7:].argmax(-1) == 0).mean(-1) > 0.9)  # mode 0's type
+    depth = torch.from_numpy(np.repeat(toy_images(), 200, axis=0))
+    z = torch.rand(len(depth), 2, generator=torch.Generator().manual_seed(5)) * 2 - 1
+    with torch.inference_mode():
+        net = generator.decode_typed(z, generator.encode(depth), torch.eye(4)[[3] * len(z)])
+        power = from_network_space(net, generator.cfg).numpy().reshape(2, 200, 11)
+    to_mode_1 = np.linalg.norm(power[..., :3] - (CENTRES + offsets[1])[:, None], axis=-1)
+    assert np.all(np.median(to_mode_1, axis=1) < 0.05), np.median(to_mode_1, axis=1)  # apart: 0.2
+
+
+def test_type_labels_pushes_refuses_labels_never_pushed(toy_dir: Path) -> None:
+    cfg = dataclasses.replace(TRAIN, type_mix_weight=1.0, type_labels="pushes")
+    with pytest.raises(ShardDataError, match="type_labels is 'pushes' but 256 of the 256"):
+        check_type_labels(dataset(toy_dir, cfg), cfg)
+
+
+def test_rows_of_no_weight_do_not_teach_the_type() -> None:
+    from graspwgan.gan.trainer import type_mix_nll
+
+    samples = torch.tensor([[[0.5, 0.5, 0, 0]], [[0.9, 0.1, 0, 0]]])
+    own = torch.tensor([[1.0, 0, 0, 0], [0, 1.0, 0, 0]])
+    weighted = type_mix_nll(samples, own, torch.tensor([1.0, 0.0]))
+    assert weighted.item() == pytest.approx(-np.log(0.5), abs=1e-6)
+    assert type_mix_nll(samples, own, torch.zeros(2)).item() == 0.0
+
+
 def test_a_type_head_needs_the_type_term_that_trains_it() -> None:
     model = dataclasses.replace(MODEL, type_from="head")
     with pytest.raises(ConfigError, match="type_mix_weight"):
@@ -359,6 +405,16 @@ def test_a_changed_config_keeps_the_old_checkpoint_and_changing_back_resumes_it(
     assert "came back" in back.note and back.epochs_run == 0 and first.epochs_run == 1
     again = torch.load(out / "generator.pt", weights_only=True)["state_dict"]
     assert all(torch.equal(weights[k], again[k]) for k in weights)
+
+
+def test_a_checkpoint_of_other_data_of_the_same_size_is_not_resumed(tmp_path: Path) -> None:
+    """Shards rewritten with other rows (another seed), same names and counts: a fresh run,
+    not the old data's networks again."""
+    out = tmp_path / "models" / "toy"
+    train(dataset(write_toy_shards(tmp_path / "a", seed=0), TRAIN), MODEL, TRAIN, DEPTH, out)
+    other = train(dataset(write_toy_shards(tmp_path / "a", seed=1), TRAIN), MODEL, TRAIN, DEPTH,
+                  out)
+    assert other.epochs_run == 1 and "moved to" in other.note
 
 
 def test_divergence_stops_training_and_keeps_the_good_files(

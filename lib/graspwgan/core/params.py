@@ -459,6 +459,9 @@ class TrainConfig:
     # of its image's samples
     type_mix_weight: float = field(metadata=bounded(ge=0))
     samples_per_image: int = field(metadata=bounded(ge=1))
+    # the labels whose types the type term teaches: all, or those that also survived the
+    # pushes (the shards' `pushes`); the pose is learnt from all of them either way
+    type_labels: Literal["all", "pushes"]
     # start from another dataset's trained networks, models/<init_from> ("": fresh weights);
     # their network config (the `model` section and the frame) must be this run's
     init_from: str

@@ -21,7 +21,7 @@ import pandas as pd
 from graspwgan.core.grasp import grasp_type_index, rotate_grasps_about_z
 from graspwgan.core.params import AugmentConfig, CameraConfig
 from graspwgan.core.progress import track
-from graspwgan.data.shards import ShardRows
+from graspwgan.data.shards import ShardRows, pushes_codes
 from graspwgan.scene.depth import DepthRenderer
 from graspwgan.scene.spec import PrimitiveObject
 
@@ -40,12 +40,14 @@ def object_phase(object_id: str, n: int, cfg: AugmentConfig) -> float:
     return float(rng.uniform(0.0, 2 * np.pi / n))
 
 
-def labels_by_object(labels: pd.DataFrame) -> dict[str, tuple[np.ndarray, str]]:
-    """Grasps (K, 11) and labeller name of each object in a labels table, by object id."""
-    out: dict[str, tuple[np.ndarray, str]] = {}
+def labels_by_object(labels: pd.DataFrame) -> dict[str, tuple[np.ndarray, str, np.ndarray]]:
+    """Grasps (K, 11), labeller name and pushes outcomes (K,) (`pushes_codes`) of each object
+    in a labels table, by object id."""
+    out: dict[str, tuple[np.ndarray, str, np.ndarray]] = {}
     for object_id, group in labels.sort_values(["object_id", "rank"]).groupby("object_id"):
         grasps = np.stack([np.asarray(g, dtype=np.float64) for g in group["grasp"]])
-        out[str(object_id)] = (grasps, str(group["source"].iloc[0]))
+        pushes = pushes_codes(group["pushes"] if "pushes" in group else [None] * len(group))
+        out[str(object_id)] = (grasps, str(group["source"].iloc[0]), pushes)
     return out
 
 
@@ -55,11 +57,11 @@ def augment_objects(objects: list[PrimitiveObject], labels: pd.DataFrame, cam: C
     by_object = labels_by_object(labels)
     labelled = [o for o in objects if o.object_id in by_object]
     renderer = DepthRenderer(cam)
-    ids, rots, angles, depths, grasps, sources = [], [], [], [], [], []
+    ids, rots, angles, depths, grasps, sources, pushes = [], [], [], [], [], [], []
     for obj in track(labelled, f"augment {dataset}", total=len(labelled), enabled=progress):
         yaws = rotation_angles(cfg.rotations, object_phase(obj.object_id, cfg.rotations, cfg))
         images = renderer.render_rotations(obj, yaws).reshape(len(yaws), -1)
-        base, source = by_object[obj.object_id]
+        base, source, base_pushes = by_object[obj.object_id]
         for r, yaw in enumerate(yaws):
             rotated = rotate_grasps_about_z(base, float(yaw))
             k = len(rotated)
@@ -69,6 +71,7 @@ def augment_objects(objects: list[PrimitiveObject], labels: pd.DataFrame, cam: C
             angles.append(np.full(k, yaw, dtype=np.float32))
             depths.append(np.repeat(images[r : r + 1], k, axis=0))
             grasps.append(rotated.astype(np.float32))
+            pushes.append(base_pushes)
     if not ids:
         raise ValueError(f"no labelled objects to augment for dataset {dataset!r}")
     grasp_arr = np.concatenate(grasps)
@@ -76,4 +79,5 @@ def augment_objects(objects: list[PrimitiveObject], labels: pd.DataFrame, cam: C
         object_id=ids, dataset=[dataset] * len(ids), rotation=np.concatenate(rots),
         angle=np.concatenate(angles), depth=np.concatenate(depths), grasp=grasp_arr,
         grasp_type=grasp_type_index(grasp_arr).astype(np.int8), source=sources,
+        pushes=np.concatenate(pushes),
     )

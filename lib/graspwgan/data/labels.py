@@ -1,7 +1,8 @@
 """Grasp labels: the table of (object, rank, grasp) rows that augmentation turns into shards.
 
 Columns: object_id, rank (0 = best), grasp (11 floats), grasp_type (index into GRASP_TYPES),
-score (the labeller's own ranking score), source (the labeller's name).
+score (the labeller's own ranking score), source (the labeller's name), pushes (the label also
+survived protocol 2's six pushes; None where its labeller did not run them).
 """
 
 from __future__ import annotations
@@ -19,21 +20,35 @@ from graspwgan.data.robustness import jittered_trials
 from graspwgan.scene.spec import PrimitiveObject
 from graspwgan.sim.engine import evaluate_trials
 
-LABEL_COLUMNS = ["object_id", "rank", "grasp", "grasp_type", "score", "source"]
+LABEL_COLUMNS = ["object_id", "rank", "grasp", "grasp_type", "score", "source", "pushes"]
 
 
 def labels_table(object_ids: list[str], grasps: list[np.ndarray], scores: list[np.ndarray],
                  source: str) -> pd.DataFrame:
-    """Rows for each object's ranked grasps (grasps[i] is (K_i, 11), best first)."""
+    """Rows for each object's ranked grasps (grasps[i] is (K_i, 11), best first); `pushes`
+    unknown (None) until a simulation sets it (`with_pushes`)."""
     rows = []
     for object_id, g, s in zip(object_ids, grasps, scores, strict=True):
         for rank, (grasp, score) in enumerate(zip(g, s, strict=True)):
             rows.append({
                 "object_id": object_id, "rank": rank, "grasp": np.asarray(grasp, np.float64),
                 "grasp_type": int(grasp_type_index(grasp)), "score": float(score),
-                "source": source,
+                "source": source, "pushes": None,
             })
     return pd.DataFrame(rows, columns=LABEL_COLUMNS)
+
+
+def with_pushes(candidates: pd.DataFrame, trials: pd.DataFrame, disturbance: bool
+                ) -> pd.DataFrame:
+    """`candidates` with `pushes` set from their trials (`trials["candidate"]` is a candidate's
+    index): whether each also survived the six pushes, which training may ask of the labels
+    that teach the grasp type (`train.<dataset>.type_labels`). Left None without the pushes
+    (`simulation.disturbance` off) or for a candidate not simulated."""
+    if not disturbance:
+        return candidates
+    outcome = dict(zip(trials["candidate"], trials["disturb_success"].astype(bool), strict=True))
+    pushes = [outcome.get(i) for i in candidates.index]
+    return candidates.assign(pushes=pd.Series(pushes, index=candidates.index, dtype=object))
 
 
 def planner_labels(objects: list[PrimitiveObject], planner_cfg, progress: bool = True
@@ -108,7 +123,8 @@ def filter_by_simulation(objects: list[PrimitiveObject], candidates: pd.DataFram
         trials.append(sim.assign(candidate=[i for _, i in batch],
                                  grasp_type=rows["grasp_type"].to_numpy()))
     kept = candidates.loc[[i for oid in ranked for i in found[oid]]]
-    return keep_top_k(kept, k), pd.concat(trials, ignore_index=True)
+    trials = pd.concat(trials, ignore_index=True)
+    return keep_top_k(with_pushes(kept, trials, sim_cfg.disturbance), k), trials
 
 
 def type_names(grasp_type: pd.Series) -> pd.Series:
@@ -191,7 +207,8 @@ def simulate_all(objects: list[PrimitiveObject], candidates: pd.DataFrame, sim_c
                           progress=progress)
     trials = sim.assign(candidate=candidates.index.to_numpy(),
                         grasp_type=candidates["grasp_type"].to_numpy())
-    return candidates[passed(sim, protocol)], trials
+    held = candidates[passed(sim, protocol)]
+    return with_pushes(held, trials, sim_cfg.disturbance), trials
 
 
 def keep_robust(train: list[PrimitiveObject], held: pd.DataFrame, cfg: PrimitiveLabelConfig,
@@ -212,13 +229,22 @@ def keep_robust(train: list[PrimitiveObject], held: pd.DataFrame, cfg: Primitive
 
 
 def label_set_stats(labels: pd.DataFrame) -> dict:
-    """What the label sets hold per labelled object: grasps and grasp types."""
+    """What the label sets hold per labelled object: grasps and grasp types; and by grasp type,
+    how many of the labels whose pushes were run survived them."""
     by_object = labels.groupby("object_id")
     types = by_object["grasp_type"].nunique()
-    return {"labelled_objects": int(len(types)),
-            "labels_per_object": float(by_object.size().mean()) if len(types) else 0.0,
-            "types_per_object": float(types.mean()) if len(types) else 0.0,
-            "objects_with_2_types": int((types >= 2).sum())}
+    stats = {"labelled_objects": int(len(types)),
+             "labels_per_object": float(by_object.size().mean()) if len(types) else 0.0,
+             "types_per_object": float(types.mean()) if len(types) else 0.0,
+             "objects_with_2_types": int((types >= 2).sum())}
+    known = labels[labels["pushes"].notna()] if "pushes" in labels else labels.iloc[:0]
+    if len(known):
+        survived = known.groupby(type_names(known["grasp_type"]))["pushes"]
+        stats["surviving_pushes"] = {
+            str(t): {"labels": int(n), "survived": int(k)}
+            for t, n, k in zip(survived.size().index, survived.size(),
+                               survived.sum().astype(int), strict=True)}
+    return stats
 
 
 def held_coverage(labels: pd.DataFrame, held: pd.DataFrame, points_in_palm: np.ndarray,

@@ -3,7 +3,10 @@
 Schema (one row per object, rotation and grasp), from the design notes:
 object_id string, dataset string, rotation int16, angle float32,
 depth fixed_size_list<float32>[1024], grasp fixed_size_list<float32>[11], grasp_type int8,
-source string. Shards are `<dir>/train-00000.parquet`, ... of `rows_per_shard` rows each.
+source string; and one column beyond the design notes', pushes bool (null: not run): the label
+also survived protocol 2's six pushes, which `train.<dataset>.type_labels: pushes` asks of the
+labels that teach the grasp type (docs/architecture.md). Shards are `<dir>/train-00000.parquet`,
+... of `rows_per_shard` rows each.
 """
 
 from __future__ import annotations
@@ -29,7 +32,17 @@ SHARD_SCHEMA = pa.schema([
     ("grasp", pa.list_(pa.float32(), GRASP_DIM)),
     ("grasp_type", pa.int8()),
     ("source", pa.string()),
+    ("pushes", pa.bool_()),
 ])
+
+PUSHES_UNKNOWN = -1  # a row's pushes code where its labeller did not run them
+
+
+def pushes_codes(values) -> np.ndarray:
+    """int8 codes of pushes outcomes (True, False or None each): 1 survived, 0 failed,
+    PUSHES_UNKNOWN not run."""
+    return np.array([PUSHES_UNKNOWN if v is None or v != v else int(bool(v)) for v in values],
+                    dtype=np.int8)
 
 
 @dataclass
@@ -44,6 +57,7 @@ class ShardRows:
     grasp: np.ndarray      # (n, 11) float32
     grasp_type: np.ndarray  # (n,) int8
     source: list[str]
+    pushes: np.ndarray | None = None  # (n,) int8 `pushes_codes`; None: none run
 
     def __len__(self) -> int:
         return len(self.object_id)
@@ -64,7 +78,14 @@ class ShardRows:
             "grasp": pa.FixedSizeListArray.from_arrays(grasp.ravel(), GRASP_DIM),
             "grasp_type": pa.array(self.grasp_type[sl].astype(np.int8)),
             "source": pa.array(self.source[sl], pa.string()),
+            "pushes": self._pushes_array(sl),
         }, schema=SHARD_SCHEMA)
+
+    def _pushes_array(self, sl: slice) -> pa.Array:
+        """The pushes column of rows `sl`: bool, null where not run."""
+        codes = (np.full(len(self.object_id[sl]), PUSHES_UNKNOWN, np.int8) if self.pushes is None
+                 else np.asarray(self.pushes[sl], np.int8))
+        return pa.array(codes == 1, pa.bool_(), mask=codes == PUSHES_UNKNOWN)
 
 
 def shard_name(index: int) -> str:
@@ -96,9 +117,10 @@ def shard_paths(shard_dir: str | Path) -> list[Path]:
 
 
 def read_shard_arrays(path: str | Path) -> dict[str, np.ndarray]:
-    """Depth (n, 1024), grasp (n, 11) and grasp_type (n,) of one shard as numpy arrays."""
+    """Depth (n, 1024), grasp (n, 11), grasp_type (n,) and pushes (n,) (`pushes_codes`) of one
+    shard as numpy arrays."""
     try:
-        table = pq.read_table(path, columns=["depth", "grasp", "grasp_type"])
+        table = pq.read_table(path, columns=["depth", "grasp", "grasp_type", "pushes"])
     except (OSError, ValueError, pa.ArrowException) as exc:  # truncated or not Parquet
         raise ShardDataError(f"shard {path} is unreadable (truncated or not a shard): "
                              f"{exc}") from exc
@@ -111,7 +133,16 @@ def read_shard_arrays(path: str | Path) -> dict[str, np.ndarray]:
         "depth": depth.reshape(-1, DEPTH_PIXELS),
         "grasp": grasp.reshape(-1, GRASP_DIM),
         "grasp_type": table.column("grasp_type").to_numpy(),
+        "pushes": pushes_column_codes(table.column("pushes")),
     }
+
+
+def pushes_column_codes(column: pa.ChunkedArray) -> np.ndarray:
+    """`pushes_codes` of a shard's pushes column, without a Python object per row."""
+    column = column.combine_chunks()
+    survived = column.fill_null(False).to_numpy(zero_copy_only=False).astype(np.int8)
+    return np.where(column.is_valid().to_numpy(zero_copy_only=False), survived, PUSHES_UNKNOWN
+                    ).astype(np.int8)
 
 
 def validate_shards(shard_dir: str | Path) -> int:

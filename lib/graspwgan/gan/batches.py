@@ -17,11 +17,13 @@ thread when streaming) and comes with the batch.
 Each row also comes with its image's label set: its own grasp first, then the grasps of the
 other rows of its shard with the same object and rotation (the same depth image), padded to
 the dataset's largest set by repeating its own grasp. The generator's nearest-label term needs
-them (graspwgan.gan.trainer).
+them (graspwgan.gan.trainer). And each row's pushes outcome (the shards' `pushes`, as codes),
+which `train.<dataset>.type_labels: pushes` asks of the labels that teach the grasp type.
 """
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
@@ -33,7 +35,12 @@ import pyarrow.parquet as pq
 from graspwgan.core.errors import ShardDataError
 from graspwgan.core.grasp import GRASP_DIM
 from graspwgan.core.params import DEPTH_PIXELS
-from graspwgan.data.shards import SHARD_SCHEMA, read_shard_arrays, shard_paths
+from graspwgan.data.shards import (
+    SHARD_SCHEMA,
+    pushes_column_codes,
+    read_shard_arrays,
+    shard_paths,
+)
 from graspwgan.gan.heading import HeadingFrame
 
 
@@ -42,6 +49,7 @@ class Batch:
     depth: np.ndarray  # (B, 1024) float32, metres
     grasp: np.ndarray  # (B, 11) float32, contract form (metres, unit q, one-hot)
     labels: np.ndarray  # (B, M, 11) float32: the image's label set, `grasp` first
+    pushes: np.ndarray  # (B,) int8: 1 the label survived the pushes, 0 not, -1 not run
     heading: np.ndarray | None = None  # (B,) float32 rad, with a heading frame
 
 
@@ -52,15 +60,15 @@ def epoch_rng(seed: int, epoch: int) -> np.random.Generator:
 def check_schema(path: Path) -> None:
     """Fail early, naming the shard, if a column training reads breaks the contract."""
     schema = pq.read_schema(path)
-    for name in ("depth", "grasp", "object_id", "rotation"):
+    for name in ("depth", "grasp", "object_id", "rotation", "pushes"):
         want = SHARD_SCHEMA.field(name).type
         if name not in schema.names or schema.field(name).type != want:
             got = schema.field(name).type if name in schema.names else "missing"
             raise ShardDataError(f"{path}: column {name!r} is {got}, expected {want}")
 
 
-def load_shard(path: Path) -> tuple[np.ndarray, np.ndarray]:
-    """Depth and grasp arrays of one shard, checked for shape and finiteness."""
+def load_shard(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Depth, grasp and pushes arrays of one shard, checked for shape and finiteness."""
     arrays = read_shard_arrays(path)
     depth = np.ascontiguousarray(arrays["depth"], dtype=np.float32)
     grasp = np.ascontiguousarray(arrays["grasp"], dtype=np.float32)
@@ -74,7 +82,7 @@ def load_shard(path: Path) -> tuple[np.ndarray, np.ndarray]:
         if bad.any():
             raise ShardDataError(f"{path}: {int(bad.sum())} rows with NaN/inf in column "
                                  f"{name!r} (first at row {int(np.argmax(bad))})")
-    return depth, grasp
+    return depth, grasp, arrays["pushes"]
 
 
 def image_groups(path: Path) -> np.ndarray:
@@ -95,6 +103,16 @@ def label_sets(groups: np.ndarray, grasp: np.ndarray, size: int) -> np.ndarray:
             others = members[members != row][:size - 1]
             sets[row, 1:1 + len(others)] = grasp[others]
     return sets
+
+
+def shards_digest(paths: list[Path]) -> str:
+    """sha256 of the shard files' bytes, in order."""
+    digest = hashlib.sha256()
+    for path in paths:
+        with path.open("rb") as f:
+            while chunk := f.read(1 << 24):
+                digest.update(chunk)
+    return digest.hexdigest()
 
 
 class ShardDataset:
@@ -124,12 +142,13 @@ class ShardDataset:
         self._arrays = None if self.streaming else self._load_all()
 
     def _load(self, path: Path) -> list[np.ndarray]:
-        """[depth, grasp, labels] of one shard, plus the headings with a heading frame.
+        """[depth, grasp, labels, pushes] of one shard, plus the headings with a heading frame.
 
         Streaming reads every shard again each epoch; its headings (4 bytes a row, most of
         a shard's reading time) are kept from the first time instead of measured again."""
-        depth, grasp = load_shard(path)
-        arrays = [depth, grasp, label_sets(self._groups[path], grasp, self.label_set_size)]
+        depth, grasp, pushes = load_shard(path)
+        arrays = [depth, grasp, label_sets(self._groups[path], grasp, self.label_set_size),
+                  pushes]
         if self.frame is None:
             return arrays
         if path not in self._headings:
@@ -142,17 +161,27 @@ class ShardDataset:
 
     @staticmethod
     def _batch(arrays: list[np.ndarray], rows: np.ndarray | slice) -> Batch:
-        depth, grasp, labels, *heading = (a[rows] for a in arrays)
-        return Batch(depth, grasp, labels, heading[0] if heading else None)
+        depth, grasp, labels, pushes, *heading = (a[rows] for a in arrays)
+        return Batch(depth, grasp, labels, pushes, heading[0] if heading else None)
 
     def __len__(self) -> int:
         """Batches per epoch."""
         return self.num_rows // self.batch_size
 
+    def pushes_counts(self) -> tuple[int, int, int]:
+        """How many rows' labels survived the pushes, failed them, and were never pushed;
+        read from the shards' pushes column alone."""
+        codes = np.concatenate([pushes_column_codes(pq.read_table(p, columns=["pushes"])
+                                                    .column("pushes")) for p in self.paths])
+        return int((codes == 1).sum()), int((codes == 0).sum()), int((codes < 0).sum())
+
     def fingerprint(self) -> dict[str, object]:
-        """What identifies this data for resuming: shard names and row counts."""
+        """What identifies this data for resuming: shard names, row counts and a hash of the
+        shards' bytes. Names and counts alone let a checkpoint trained on other data of the
+        same size (another augment seed, say) pass for this data's; a pyarrow that writes other
+        bytes for the same rows costs a fresh run, never a stale one."""
         return {"shards": [p.name for p in self.paths], "rows": list(self.rows_per_shard),
-                "batch_size": self.batch_size}
+                "batch_size": self.batch_size, "sha256": shards_digest(self.paths)}
 
     def epoch(self, epoch: int) -> Iterator[Batch]:
         """The batches of epoch `epoch` (0-based), in an order fixed by (seed, epoch)."""

@@ -47,10 +47,16 @@ from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import torch
 
 from graspwgan.core.atomic import place_dir, read_torch, write_torch
-from graspwgan.core.errors import ConfigError, InputFileError, TrainingDivergedError
+from graspwgan.core.errors import (
+    ConfigError,
+    InputFileError,
+    ShardDataError,
+    TrainingDivergedError,
+)
 from graspwgan.core.grasp import TYPE
 from graspwgan.core.params import CameraConfig, ModelConfig, TrainConfig
 from graspwgan.core.threads import torch_threads
@@ -285,17 +291,46 @@ def grasp_distance(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     return position + rotation + types
 
 
-def type_mix_nll(sample_types: torch.Tensor, own_types: torch.Tensor) -> torch.Tensor:
+def type_mix_nll(sample_types: torch.Tensor, own_types: torch.Tensor,
+                 weight: torch.Tensor | None = None) -> torch.Tensor:
     """Mean −log of each row's own type (one-hot, (n, 4)) under the mean of its image's
     sample type distributions ((n, k, 4)): the likelihood of the label's type under the
-    generator's type mixture for that image."""
+    generator's type mixture for that image. `weight` (n,): a weighted mean instead (0 when
+    every weight is 0), so that only some labels teach the type (`type_rows`)."""
     mixture = sample_types.mean(dim=1)
-    own = (mixture * own_types).sum(dim=1)
-    return -torch.log(own + 1e-12).mean()
+    nll = -torch.log((mixture * own_types).sum(dim=1) + 1e-12)
+    if weight is None:
+        return nll.mean()
+    return (nll * weight).sum() / weight.sum().clamp_min(1.0)
+
+
+def type_rows(batch: Batch, cfg: TrainConfig, device: torch.device) -> torch.Tensor | None:
+    """Which of the batch's rows teach the grasp type (`train.<dataset>.type_labels`): every
+    row (None), or those whose label also survived the pushes (1.0, else 0.0)."""
+    if cfg.type_labels == "all":
+        return None
+    return torch.from_numpy((batch.pushes == 1).astype(np.float32)).to(device)
+
+
+def check_type_labels(data: ShardDataset, cfg: TrainConfig) -> None:
+    """With `type_labels: pushes`, refuse data whose labels lack the pushes outcome (their
+    labeller did not run the pushes) or where none survived, before any epoch is spent."""
+    if cfg.type_labels == "all":
+        return
+    survived, failed, unknown = data.pushes_counts()
+    if unknown:
+        raise ShardDataError(f"train.<dataset>.type_labels is 'pushes' but {unknown} of the "
+                             f"{data.num_rows} shard rows carry no pushes outcome: their "
+                             "labeller did not run the pushes (label_primitives with "
+                             "simulation.disturbance does)")
+    if not survived:
+        raise ShardDataError(f"train.<dataset>.type_labels is 'pushes' but none of the "
+                             f"{failed} shard rows' labels survived the pushes")
 
 
 def generator_step(state: TrainState, depth: torch.Tensor, labels: torch.Tensor,
-                   cfg: TrainConfig) -> dict[str, float]:
+                   cfg: TrainConfig, type_weight: torch.Tensor | None = None
+                   ) -> dict[str, float]:
     """One generator update: −critic score, plus two distance terms and a type term when they
     have weight.
 
@@ -318,7 +353,8 @@ def generator_step(state: TrainState, depth: torch.Tensor, labels: torch.Tensor,
       the sample's own type, and a saturated softmax passes no gradient back to a dropped type.
       With a type head the samples are of the row's own type (`generated`), and the term is
       the head's likelihood of that type instead: the same cross-entropy, the head's p(type |
-      depth) standing for the samples' mixture.
+      depth) standing for the samples' mixture. `type_weight` (n,) weights the rows of this
+      term alone (`type_rows`).
 
     The critic's depth features carry no gradient to G.
     """
@@ -349,7 +385,7 @@ def generator_step(state: TrainState, depth: torch.Tensor, labels: torch.Tensor,
     if cfg.type_mix_weight > 0:
         mixture = (per_image[..., TYPE] if state.generator.type_head is None
                    else state.generator.type_probs(own)[:, None])
-        type_mix = type_mix_nll(mixture, labels[:, 0, TYPE])
+        type_mix = type_mix_nll(mixture, labels[:, 0, TYPE], type_weight)
         loss = loss + cfg.type_mix_weight * type_mix
         losses["type_mix"] = type_mix.item()
     state.opt_g.zero_grad(set_to_none=True)
@@ -391,7 +427,8 @@ def run_epoch(state: TrainState, data: ShardDataset, cfg: TrainConfig,
             sums[key] += value
         state.step += 1
         if state.step % cfg.n_critic == 0:
-            for key, value in generator_step(state, depth, labels, cfg).items():
+            weight = type_rows(batch, cfg, device)
+            for key, value in generator_step(state, depth, labels, cfg, weight).items():
                 g_sums[key] = g_sums.get(key, 0.0) + value
             g_steps += 1
             update_ema(state, cfg.ema_decay)
@@ -415,6 +452,8 @@ def resume_key(model_cfg: ModelConfig, train_cfg: TrainConfig, depth_range: Dept
              if k not in RESUMABLE_CHANGES or k in fixed}
     if not train_cfg.init_from:
         del train["init_from"]  # the key of a fresh run, as before init_from existed
+    if train_cfg.type_labels == "all":
+        del train["type_labels"]  # as before type_labels existed
     key = {"network": network_config(model_cfg, depth_range, camera), "train": train,
            "data": data.fingerprint()}
     if init:
@@ -586,6 +625,7 @@ def _train(data: ShardDataset, model_cfg: ModelConfig, train_cfg: TrainConfig,
     if state.generator.frame.kind != "world" and data.frame != state.generator.frame:
         raise ValueError(f"train.frame is {train_cfg.frame!r} but the training data reads "
                          f"headings with {data.frame}: pass ShardDataset(frame=...) the same")
+    check_type_labels(data, train_cfg)
     init_dir = None if init_dir is None else Path(init_dir)
     if init_dir is not None:
         load_init(state, init_dir, depth_range, camera)
