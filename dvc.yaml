@@ -221,6 +221,7 @@ stages:
       - models/primitives/generator.pt
     params:
       - train_success
+      - sampling
       - camera
       - simulation
       - hand
@@ -249,6 +250,7 @@ stages:
       - models/success/primitives.pt
     params:
       - evaluate_primitives
+      - sampling
       - train.primitives
       - camera
       - fitting
@@ -285,6 +287,7 @@ stages:
       - models/ranker.pt
     params:
       - evaluate_ycb
+      - sampling
       - train.ycb.symmetry
       - camera
       - gpd
@@ -319,6 +322,7 @@ stages:
       - models/primitives/generator.pt
     params:
       - latent
+      - sampling
       - camera
       - simulation
       - hand
@@ -352,6 +356,7 @@ stages:
         - own_objects.${key}
         - prep_ycb
         - evaluate_ycb
+        - sampling
         - train.ycb.symmetry
         - camera
         - gpd

@@ -93,6 +93,13 @@ model:                 # generator and critic (graspwgan.gan.networks), after th
   position_center: [0.0, 0.0, 0.08]  # m; network position = (grasp point - center) / half_extent
   position_half_extent: [0.15, 0.15, 0.15]  # m; generator position = tanh(.) in these units
 
+sampling:              # how every stage that samples the generator draws a grasp's type
+  type_temperature: 0.5  # type head: z_1's quantile under p(type | depth) ** (1 / this),
+                       # renormalised; 1: the head's own distribution, < 1: sharper. 0.5:
+                       # random sample +2.2 to +3.0 points under both protocols, types among
+                       # 32 samples 2.8-2.9 where the reference has >= 2 (docs/gan.md, "A type
+                       # temperature"); ignored by a latent type
+
 # The baselines' settings, shared by the stages that plan, fit or sample grasps.
 planner:               # hand-engineered planner (graspwgan.baselines.planner); palm-frame offsets in m
   pinch_pad: 0.012               # tip aperture at contact = object width + this (pad thickness)
@@ -328,9 +335,10 @@ train:                 # stage train@<dataset> (graspwgan.gan.trainer): conditio
     type_mix_weight: 1.0  # ... += this x -log(each label's type under the mean type of its
                        # image's samples): keeps a type labelled at another's pose (0: the paper's)
     samples_per_image: 8  # frame, symmetry and these: GAN 78.7% -> 93.0% (docs/gan.md, run BQ)
-    type_labels: all   # the labels whose types the type term teaches: all | pushes (those that
-                       # also survived the pushes, label_primitives' `pushes`); the pose learns
-                       # from all (docs/gan.md, "Types from the labels that survive the pushes")
+    pose_labels: all   # the labels that teach the pose (critic, adversarial and distance terms)
+    type_labels: all   # ... and those whose types the type term teaches: all | pushes (those
+                       # that also survived the pushes: label_primitives' `pushes`; docs/gan.md,
+                       # "Which labels teach the pose, which the type")
     seed: 0
     device: auto       # auto | cpu | cuda (auto = cuda when available)
     checkpoint_every: 1  # epochs between checkpoints (models/<dataset>/checkpoint.pt)
@@ -355,7 +363,8 @@ train:                 # stage train@<dataset> (graspwgan.gan.trainer): conditio
     nearest_label_weight: 5.0
     type_mix_weight: 1.0
     samples_per_image: 8
-    type_labels: all   # YCB labels carry no pushes outcome (sample_ycb runs protocol 1 alone)
+    pose_labels: all   # YCB labels carry no pushes outcome (sample_ycb runs protocol 1 alone)
+    type_labels: all
     seed: 0
     device: auto
     checkpoint_every: 20

@@ -15,9 +15,11 @@ grasp the generator places with:
 each with the same pose latent (z_1 stretched within its type's band, z_2 as drawn), and the
 Baseline itself, paired per object (an object's latent draws one cluster). Over several draws
 the `head` line is the random sample's expected success, which one draw per object (Table 1's)
-only estimates. Needs the trained generator (`dvc repro train@primitives`):
+only estimates. `--temperatures T ...` adds the head's draw from p(type | depth) ** (1 / T)
+(`sampling.type_temperature`) and prints, for each T, the distinct types among 32 draws per
+object and the type entropy. Needs the trained generator (`dvc repro train@primitives`):
 
-    python benchmarks/bench_type_choice.py [--seeds 0 1 2 3]
+    python benchmarks/bench_type_choice.py [--seeds 0 1 2 3] [--temperatures 0.5 0.3]
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ import torch
 from graspwgan.core.grasp import GRASP_TYPES, QUAT, grasp_type_index, rotate_grasps_about_z
 from graspwgan.core.params import Params
 from graspwgan.core.rotations import quat_canonical
-from graspwgan.gan.networks import Generator, from_network_space, quantile_types
+from graspwgan.gan.networks import Generator, from_network_space, quantile_types, tempered
 from graspwgan.gan.sampling import load_generator
 from graspwgan.objects.datasets import load_split
 from graspwgan.reports.table1 import planner_top_grasp
@@ -42,13 +44,15 @@ from graspwgan.sim.engine import evaluate_trials
 
 
 def typed_grasps(generator: Generator, images: np.ndarray, z: np.ndarray,
-                 types: np.ndarray | None) -> np.ndarray:
-    """(N, 11) world-frame grasps placed for `types` (N,) (None: the head's quantile types)
-    from one latent per image, its pose latent the quantile's (as sampling does)."""
+                 types: np.ndarray | None, temperature: float = 1.0) -> np.ndarray:
+    """(N, 11) world-frame grasps placed for `types` (N,) (None: the head's quantile types,
+    its distribution at `temperature`) from one latent per image, its pose latent the
+    quantile's (as sampling does)."""
     depth = torch.from_numpy(images.reshape(len(images), -1).astype(np.float32))
     with torch.inference_mode():
         features = generator.encode(depth)
-        drawn, pose_z = quantile_types(generator.type_probs(features), torch.from_numpy(z))
+        probs = tempered(generator.type_probs(features), temperature)
+        drawn, pose_z = quantile_types(probs, torch.from_numpy(z))
         chosen = drawn if types is None else torch.eye(len(GRASP_TYPES))[types]
         net = generator.decode_typed(pose_z, features, chosen)
         heading = None
@@ -57,6 +61,21 @@ def typed_grasps(generator: Generator, images: np.ndarray, z: np.ndarray,
         grasps = from_network_space(net, generator.cfg, heading).numpy().astype(np.float64)
     grasps[:, QUAT] = quat_canonical(grasps[:, QUAT])
     return grasps
+
+
+def types_among(generator: Generator, images: np.ndarray, n: int, temperature: float
+                ) -> tuple[float, float]:
+    """Distinct grasp types per image among `n` quantile draws at `temperature`, and the mean
+    entropy (bits) of the tempered type distribution: the diversity a temperature keeps."""
+    depth = torch.from_numpy(images.reshape(len(images), -1).astype(np.float32))
+    with torch.inference_mode():
+        probs = tempered(generator.type_probs(generator.encode(depth)), temperature)
+    z = torch.from_numpy(np.random.default_rng(0).uniform(-1, 1, (len(images) * n, 1))
+                         .astype(np.float32))
+    types, _ = quantile_types(probs.repeat_interleave(n, dim=0), z)
+    distinct = (types.view(len(images), n, -1).sum(dim=1) > 0).sum(dim=1).float().mean()
+    entropy = -(probs * torch.log2(probs.clamp_min(1e-12))).sum(dim=1).mean()
+    return float(distinct), float(entropy)
 
 
 def head_argmax(generator: Generator, images: np.ndarray) -> np.ndarray:
@@ -86,7 +105,7 @@ def summary(records: pd.DataFrame, name: str, counts: np.ndarray) -> str:
     return "; ".join(cells)
 
 
-def run(params: Path, model: Path, seeds: list[int]) -> None:
+def run(params: Path, model: Path, seeds: list[int], temperatures: list[float]) -> None:
     """Print each way of choosing the type: its type counts and its success under both
     protocols, paired against the Baseline."""
     p = Params.load(params)
@@ -110,9 +129,15 @@ def run(params: Path, model: Path, seeds: list[int]) -> None:
         drawn = typed_grasps(generator, images, z, None)
         ways = {"head": None, "head's argmax": argmax,
                 "planner's type": np.where(declined, grasp_type_index(drawn), planner_types)}
+        ways.update({f"head at T = {t:g}": t for t in temperatures})
         records.append(base.assign(seed=seed))
         for name, types in ways.items():
-            grasps = drawn if types is None else typed_grasps(generator, images, z, types)
+            if types is None:
+                grasps = drawn
+            elif name.startswith("head at T"):
+                grasps = typed_grasps(generator, images, z, None, float(types))
+            else:
+                grasps = typed_grasps(generator, images, z, types)
             t = evaluate_trials(objects, grasps, yaws, p.simulation, p.hand)
             records.append(t.assign(method=name, object_id=ids, seed=seed))
             counts[name] = counts.get(name, 0) + np.bincount(grasp_type_index(grasps),
@@ -121,6 +146,10 @@ def run(params: Path, model: Path, seeds: list[int]) -> None:
     print(f"{len(objects)} test objects x {len(seeds)} latent draws")
     for name in counts:
         print(summary(table, name, counts[name]))
+    for t in [1.0, *temperatures]:
+        distinct, entropy = types_among(generator, images, 32, t)
+        print(f"head at T = {t:g}: {distinct:.2f} distinct types among 32 draws per object, "
+              f"type entropy {entropy:.2f} bits")
     print(f"Baseline: success {100 * base['success'].mean():.1f} %, disturb_success "
           f"{100 * base['disturb_success'].mean():.1f} % of {len(objects)} "
           f"({int(declined.sum())} declined)")
@@ -132,8 +161,10 @@ def main() -> None:
     parser.add_argument("--model", type=Path, default=Path("models/primitives"))
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3],
                         help="one latent draw per object for each")
+    parser.add_argument("--temperatures", type=float, nargs="*", default=[],
+                        help="also the head's draw from p(type | depth) ** (1 / T)")
     args = parser.parse_args()
-    run(args.params, args.model, args.seeds)
+    run(args.params, args.model, args.seeds, args.temperatures)
 
 
 if __name__ == "__main__":

@@ -23,6 +23,7 @@ from graspwgan.core.params import (
     FitConfig,
     HandConfig,
     PlannerConfig,
+    SamplingConfig,
     SimulationConfig,
 )
 from graspwgan.objects.datasets import load_split
@@ -46,7 +47,8 @@ def main(generator: Annotated[Path | None, typer.Option(help="a model dir, e.g. 
     if generator is not None:
         from graspwgan.gan.sampling import load_generator
 
-        gen, _ = load_generator(generator)
+        sampling = load_section(PARAMS, "sampling", SamplingConfig)
+        gen, _ = load_generator(generator, type_temperature=sampling.type_temperature)
     fit_cfg = load_section(PARAMS, "fitting", FitConfig)
     planner_cfg = load_section(PARAMS, "planner", PlannerConfig)
     for oid, k, yaw in scene_yaws(list(by_id), cfg):

@@ -28,7 +28,7 @@ from graspwgan.gan.networks import DepthRange, Generator, from_network_space, qu
 from graspwgan.gan.sampling import load_generator, sample_grasps, types_to_one_hot
 from graspwgan.gan.trainer import (
     build_state,
-    check_type_labels,
+    check_label_choice,
     generator_step,
     gradient_penalty,
     grasp_distance,
@@ -50,7 +50,7 @@ TRAIN = TrainConfig(epochs=1, batch_size=32, lr=1e-4, beta1=0.5, beta2=0.9, n_cr
                     max_rows_in_memory=10_000, threads=2, lr_decay="none", ema_decay=0.0,
                     bn_batches=50, symmetry="none", frame="world", best_of_many_weight=0.0,
                     nearest_label_weight=0.0, type_mix_weight=0.0, samples_per_image=8,
-                    type_labels="all", init_from="")
+                    pose_labels="all", type_labels="all", init_from="")
 CENTRES = np.array([[0.15, 0.0, 0.10], [-0.15, 0.05, 0.15]])
 
 
@@ -217,6 +217,25 @@ def test_best_of_many_training_keeps_two_modes_apart(tmp_path: Path) -> None:
     assert np.all((nearest == 0).mean(1) > 0.2) and np.all((nearest == 1).mean(1) > 0.2)
 
 
+def test_pose_labels_pushes_learns_only_the_mode_whose_labels_survived(tmp_path: Path) -> None:
+    """As above, but mode 1's labels failed the pushes: with `pose_labels: pushes` the critic
+    and the distance terms see mode 0 alone, so the samples land there."""
+    offsets = ((0.0, -0.1, 0.0), (0.0, 0.1, 0.0))
+    shards = write_toy_shards(tmp_path / "modes", modes=offsets, mode_types=(0, 0),
+                              mode_pushes=(1, 0))
+    cfg = dataclasses.replace(TRAIN, epochs=80, lr=1e-3, best_of_many_weight=5.0,
+                              nearest_label_weight=5.0, samples_per_image=8,
+                              pose_labels="pushes")
+    model = dataclasses.replace(MODEL, grasp_points=(MODEL.grasp_points[0],) * 4)
+    train(dataset(shards, cfg), model, cfg, DEPTH, tmp_path / "out")
+    positions = sample_grasps(load_generator(tmp_path / "out")[0].eval(), toy_images(),
+                              n_per_image=200, seed=5)[..., :3]
+    modes = CENTRES[:, None, None] + np.array(offsets)[None, None]
+    to_mode = np.linalg.norm(positions[:, :, None] - modes, axis=-1)
+    assert np.all((to_mode.argmin(-1) == 0).mean(1) > 0.9), (to_mode.argmin(-1) == 0).mean(1)
+    assert np.median(to_mode[..., 0]) < 0.05, np.median(to_mode[..., 0])
+
+
 def test_type_mix_nll_is_the_cross_entropy_of_the_label_types() -> None:
     from graspwgan.gan.trainer import type_mix_nll
 
@@ -309,7 +328,19 @@ def test_type_labels_pushes_teaches_the_surviving_type_and_the_poses_of_all(
 def test_type_labels_pushes_refuses_labels_never_pushed(toy_dir: Path) -> None:
     cfg = dataclasses.replace(TRAIN, type_mix_weight=1.0, type_labels="pushes")
     with pytest.raises(ShardDataError, match="type_labels is 'pushes' but 256 of the 256"):
-        check_type_labels(dataset(toy_dir, cfg), cfg)
+        check_label_choice(dataset(toy_dir, cfg), cfg)
+
+
+def test_a_row_of_no_weight_is_left_out_even_where_its_term_is_infinite() -> None:
+    """An image none of whose labels survived the pushes has no label to be near: its nearest-
+    label distance is infinite, and must neither poison the mean nor its gradient."""
+    from graspwgan.gan.trainer import weighted_mean
+
+    values = torch.tensor([[1.0, 3.0], [torch.inf, torch.inf]], requires_grad=True)
+    mean = weighted_mean(values, torch.tensor([1.0, 0.0]))
+    mean.backward()
+    assert mean.item() == 2.0 and torch.isfinite(values.grad).all()
+    assert weighted_mean(values.detach()[:1], None).item() == 2.0
 
 
 def test_rows_of_no_weight_do_not_teach_the_type() -> None:
@@ -320,6 +351,26 @@ def test_rows_of_no_weight_do_not_teach_the_type() -> None:
     weighted = type_mix_nll(samples, own, torch.tensor([1.0, 0.0]))
     assert weighted.item() == pytest.approx(-np.log(0.5), abs=1e-6)
     assert type_mix_nll(samples, own, torch.zeros(2)).item() == 0.0
+
+
+def test_a_type_temperature_sharpens_the_types_sampling_draws(tmp_path: Path) -> None:
+    """At T the types drawn follow p ** (1 / T), renormalised; T = 1 is the head's own p."""
+    torch.manual_seed(0)
+    generator = Generator(dataclasses.replace(MODEL, type_from="head"), DEPTH)
+    with torch.no_grad():
+        generator.type_head.bias.copy_(torch.tensor([0.0, 1.0, 2.0, 0.5]))
+    save_model(generator, "generator", tmp_path / "generator.pt", epochs=0)
+    image = toy_images()[1:]
+    with torch.inference_mode():
+        p = generator.eval().type_probs(generator.encode(torch.from_numpy(image)))[0].numpy()
+    for t in (1.0, 0.5):
+        loaded = load_generator(tmp_path, type_temperature=t)[0]
+        kinds = sample_grasps(loaded, image, n_per_image=20_000, seed=3)[0, :, 7:].argmax(-1)
+        want = p ** (1 / t) / (p ** (1 / t)).sum()
+        assert np.allclose(np.bincount(kinds, minlength=4) / 20_000, want, atol=0.01), (t, want)
+    assert np.array_equal(sample_grasps(load_generator(tmp_path)[0], image, 50, seed=1),
+                          sample_grasps(load_generator(tmp_path, type_temperature=1.0)[0],
+                                        image, 50, seed=1))
 
 
 def test_a_type_head_needs_the_type_term_that_trains_it() -> None:

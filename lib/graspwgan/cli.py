@@ -224,6 +224,9 @@ def sample(
     soft: Annotated[bool, typer.Option(help="Print the type softmax instead of a one-hot type "
                                             "(one-hot grasps go straight into `simulate`).")]
         = False,
+    type_temperature: Annotated[float, typer.Option(
+        min=0.01, help="Type head: draw types from p(type | depth) ** (1 / T), as "
+                       "params.yaml `sampling.type_temperature` (the stages' 0.5).")] = 0.5,
 ) -> None:
     """Print grasps sampled from a trained generator for the given depth image(s)."""
     from graspwgan.gan.sampling import (
@@ -234,7 +237,7 @@ def sample(
         types_to_one_hot,
     )
 
-    generator, _ = load_generator(model)
+    generator, _ = load_generator(model, type_temperature=type_temperature)
     images = load_depth_file(depth, generator.depth_range)
     grasps = sample_grasps(generator, images, n, seed=seed)
     typer.echo(format_grasps(grasps if soft else types_to_one_hot(grasps), format.value),

@@ -91,9 +91,10 @@ class Grasper:
     def load(cls, model_dir: str | Path = "models/ycb", params: str | Path = "params.yaml",
              work_dir: str | Path | None = None) -> Grasper:
         """`work_dir` keeps prepared objects (convex parts, rest pose); default: a temp dir."""
-        generator, _ = load_generator(model_dir)
-        work = Path(work_dir) if work_dir else Path(tempfile.mkdtemp(prefix="graspwgan-"))
         loaded = Params.load(params)
+        generator, _ = load_generator(model_dir,
+                                      type_temperature=loaded.sampling.type_temperature)
+        work = Path(work_dir) if work_dir else Path(tempfile.mkdtemp(prefix="graspwgan-"))
         train = loaded.train.get(Path(model_dir).name)  # models/<dataset>, as the stage writes
         half_turn = train is not None and train.symmetry == "half_turn"
         return cls(generator, load_critic(model_dir), loaded, work, half_turn)

@@ -459,8 +459,10 @@ class TrainConfig:
     # of its image's samples
     type_mix_weight: float = field(metadata=bounded(ge=0))
     samples_per_image: int = field(metadata=bounded(ge=1))
-    # the labels whose types the type term teaches: all, or those that also survived the
-    # pushes (the shards' `pushes`); the pose is learnt from all of them either way
+    # the labels that teach the pose (critic, adversarial and distance terms) and those whose
+    # types the type term teaches: all, or those that also survived the pushes (the shards'
+    # `pushes`)
+    pose_labels: Literal["all", "pushes"]
     type_labels: Literal["all", "pushes"]
     # start from another dataset's trained networks, models/<init_from> ("": fresh weights);
     # their network config (the `model` section and the frame) must be this run's
@@ -478,6 +480,16 @@ class EvaluateConfig:
     coverage_angle_deg: float = field(metadata=bounded(gt=0, le=180))  # between approach axes
     latent_keep: float = field(metadata=bounded(gt=0, le=1))  # the GAN's latents: the share of
     #   lowest Jacobian norm kept (graspwgan.gan.latents); 1: z ~ U[-1,1]^n as trained
+
+
+@dataclass(frozen=True)
+class SamplingConfig:
+    """`sampling`: how every stage that samples the generator draws a grasp's type. With a
+    type head the type is z_1's quantile under p(type | depth) ** (1 / type_temperature),
+    renormalised: 1 is the head's own distribution, below 1 sharper (docs/gan.md, "A type
+    temperature"). A generator without a type head ignores it."""
+
+    type_temperature: float = field(default=1.0, metadata=bounded(gt=0))
 
 
 @dataclass(frozen=True)
@@ -546,6 +558,7 @@ class Params:
     latent: LatentConfig
     own_objects: dict[str, OwnObjectsConfig]
     engine: EngineConfig = field(default_factory=EngineConfig)
+    sampling: SamplingConfig = field(default_factory=SamplingConfig)
 
     def __post_init__(self) -> None:
         cam = self.camera  # other cameras (the GPD sampler's cloud views) may have other sizes

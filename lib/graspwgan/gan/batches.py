@@ -17,8 +17,9 @@ thread when streaming) and comes with the batch.
 Each row also comes with its image's label set: its own grasp first, then the grasps of the
 other rows of its shard with the same object and rotation (the same depth image), padded to
 the dataset's largest set by repeating its own grasp. The generator's nearest-label term needs
-them (graspwgan.gan.trainer). And each row's pushes outcome (the shards' `pushes`, as codes),
-which `train.<dataset>.type_labels: pushes` asks of the labels that teach the grasp type.
+them (graspwgan.gan.trainer). And the pushes outcome (the shards' `pushes`, as codes) of each
+row and of each grasp of its label set, which `train.<dataset>.pose_labels` and `type_labels`
+ask of the labels that teach the pose and the grasp type.
 """
 
 from __future__ import annotations
@@ -50,6 +51,7 @@ class Batch:
     grasp: np.ndarray  # (B, 11) float32, contract form (metres, unit q, one-hot)
     labels: np.ndarray  # (B, M, 11) float32: the image's label set, `grasp` first
     pushes: np.ndarray  # (B,) int8: 1 the label survived the pushes, 0 not, -1 not run
+    label_pushes: np.ndarray  # (B, M) int8: the same of each grasp of `labels`
     heading: np.ndarray | None = None  # (B,) float32 rad, with a heading frame
 
 
@@ -94,7 +96,8 @@ def image_groups(path: Path) -> np.ndarray:
 
 
 def label_sets(groups: np.ndarray, grasp: np.ndarray, size: int) -> np.ndarray:
-    """(n, size, 11): each row's grasp, then the other grasps of its group, then its own again."""
+    """(n, size, D): each row's grasp (D values: 11, or a grasp's pushes code), then the other
+    grasps of its group, then its own again."""
     sets = np.repeat(grasp[:, None], size, axis=1)
     order = np.argsort(groups, kind="stable")
     bounds = np.flatnonzero(np.diff(groups[order])) + 1
@@ -142,13 +145,15 @@ class ShardDataset:
         self._arrays = None if self.streaming else self._load_all()
 
     def _load(self, path: Path) -> list[np.ndarray]:
-        """[depth, grasp, labels, pushes] of one shard, plus the headings with a heading frame.
+        """[depth, grasp, labels, pushes, label_pushes] of one shard, plus the headings with a
+        heading frame.
 
         Streaming reads every shard again each epoch; its headings (4 bytes a row, most of
         a shard's reading time) are kept from the first time instead of measured again."""
         depth, grasp, pushes = load_shard(path)
-        arrays = [depth, grasp, label_sets(self._groups[path], grasp, self.label_set_size),
-                  pushes]
+        groups, size = self._groups[path], self.label_set_size
+        arrays = [depth, grasp, label_sets(groups, grasp, size), pushes,
+                  label_sets(groups, pushes[:, None], size)[..., 0]]
         if self.frame is None:
             return arrays
         if path not in self._headings:
@@ -161,8 +166,8 @@ class ShardDataset:
 
     @staticmethod
     def _batch(arrays: list[np.ndarray], rows: np.ndarray | slice) -> Batch:
-        depth, grasp, labels, pushes, *heading = (a[rows] for a in arrays)
-        return Batch(depth, grasp, labels, pushes, heading[0] if heading else None)
+        depth, grasp, labels, pushes, label_pushes, *heading = (a[rows] for a in arrays)
+        return Batch(depth, grasp, labels, pushes, label_pushes, heading[0] if heading else None)
 
     def __len__(self) -> int:
         """Batches per epoch."""

@@ -171,6 +171,15 @@ def quantile_types(probs: torch.Tensor, z: torch.Tensor) -> tuple[torch.Tensor, 
     return one_hot, torch.cat([2.0 * within - 1.0, z[:, 1:]], dim=1)
 
 
+def tempered(probs: torch.Tensor, temperature: float) -> torch.Tensor:
+    """probs (N, K) ** (1 / T), renormalised (`sampling.type_temperature`): T < 1 sharpens a
+    distribution towards its most probable class, T = 1 returns `probs` itself."""
+    if temperature == 1.0:
+        return probs
+    sharp = probs ** (1.0 / temperature)
+    return sharp / sharp.sum(dim=1, keepdim=True)
+
+
 class Generator(nn.Module):
     """(z, depth) → grasp in network space; `encode` once per image, `decode` per latent.
 
@@ -193,6 +202,7 @@ class Generator(nn.Module):
         self.body = _mlp(sizes, cfg.leaky_slope, batch_norm=True)
         self.out = nn.Linear(sizes[-1], GRASP_DIM - n_types if typed else GRASP_DIM)
         self.type_head = nn.Linear(cfg.depth_features, n_types) if typed else None
+        self.type_temperature = 1.0  # sampling's sharpening of p(type | depth): not trained
 
     def encode(self, depth: torch.Tensor) -> torch.Tensor:
         return self.encoder(depth)
@@ -203,10 +213,14 @@ class Generator(nn.Module):
             raise ConfigError("this generator has no type head (model.type_from: latent)")
         return torch.softmax(self.type_head(features), dim=1)
 
+    def sampling_probs(self, features: torch.Tensor) -> torch.Tensor:
+        """The distribution sampling draws types from (`tempered` at `type_temperature`)."""
+        return tempered(self.type_probs(features), self.type_temperature)
+
     def decode(self, z: torch.Tensor, features: torch.Tensor) -> torch.Tensor:
         if self.type_head is None:
             return self._grasp(self.out(self.body(torch.cat([z, features], dim=1))), None)
-        types, pose_z = quantile_types(self.type_probs(features), z)
+        types, pose_z = quantile_types(self.sampling_probs(features), z)
         return self.decode_typed(pose_z, features, types)
 
     def decode_typed(self, z: torch.Tensor, features: torch.Tensor, types: torch.Tensor

@@ -36,11 +36,12 @@ GENERATOR_FILE = "generator.pt"
 CHUNK_ROWS = 1 << 16  # grasps per forward pass: bounds memory for very large requests
 
 
-def load_generator(model_dir: str | Path, inference: bool = True
+def load_generator(model_dir: str | Path, inference: bool = True, type_temperature: float = 1.0
                    ) -> tuple[Generator, dict[str, Any]]:
     """The generator saved by training (a model dir or the .pt file), in eval mode, on CPU:
     in its inference form (graspwgan.gan.inference), or as trained (`inference=False`: with
-    its batch norms, e.g. to go on training it)."""
+    its batch norms, e.g. to go on training it); drawing types at `type_temperature`
+    (`sampling.type_temperature`)."""
     path = Path(model_dir)
     if path.is_dir():
         path = path / GENERATOR_FILE
@@ -59,6 +60,7 @@ def load_generator(model_dir: str | Path, inference: bool = True
     generator = Generator(model_cfg, depth_range, camera)
     generator.load_state_dict(payload["state_dict"])
     generator.eval()
+    generator.type_temperature = type_temperature
     return (inference_form(generator) if inference else generator), payload["config"]
 
 

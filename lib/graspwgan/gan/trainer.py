@@ -23,6 +23,9 @@ towards the nearest grasp labelled for its image. With all of these the default 
 GAN went from 78.7% to 93.0% (docs/gan.md). `type_mix_weight` adds the likelihood of each
 label's grasp type under the mean type of its image's samples, so a type labelled at the pose
 of another is not dropped (docs/gan.md). With none of them, this is the paper's recipe.
+`pose_labels` and `type_labels` choose which labels teach the pose (critic, adversarial and
+distance terms) and which the type: all of them, or those that also survived the pushes
+(`RowWeights`).
 
 `init_from` starts a run from another dataset's trained generator and critic (the YCB
 generator from the primitives one: docs/ycb.md); the optimisers start afresh.
@@ -115,11 +118,25 @@ def resolve_device(name: str) -> torch.device:
 
 
 def gradient_penalty(score: Callable[[torch.Tensor], torch.Tensor], real: torch.Tensor,
-                     fake: torch.Tensor, alpha: torch.Tensor, gp_lambda: float) -> torch.Tensor:
-    """λ·mean((‖∇ score(x̂)‖ − 1)²) at x̂ = α·real + (1−α)·fake, differentiable (eq. 2)."""
+                     fake: torch.Tensor, alpha: torch.Tensor, gp_lambda: float,
+                     weight: torch.Tensor | None = None) -> torch.Tensor:
+    """λ·mean((‖∇ score(x̂)‖ − 1)²) at x̂ = α·real + (1−α)·fake, differentiable (eq. 2);
+    `weight` (n,): the rows' weighted mean (`weighted_mean`)."""
     interp = (alpha * real + (1.0 - alpha) * fake).detach().requires_grad_(True)
     (grad,) = torch.autograd.grad(score(interp).sum(), interp, create_graph=True)
-    return gp_lambda * ((grad.norm(dim=1) - 1.0) ** 2).mean()
+    return gp_lambda * weighted_mean((grad.norm(dim=1) - 1.0) ** 2, weight)
+
+
+def weighted_mean(values: torch.Tensor, weight: torch.Tensor | None) -> torch.Tensor:
+    """The mean of `values` (n, ...), or with `weight` (n,) its mean weighted by rows (0 when
+    every weight is 0): the terms of the rows whose labels teach that part (`RowWeights`). A
+    row of weight 0 is left out, not multiplied by 0: its value may be infinite (a label set
+    with no grasp that teaches the pose)."""
+    if weight is None:
+        return values.mean()
+    per_row = values.reshape(len(values), -1).mean(dim=1)
+    per_row = torch.where(weight > 0, per_row, torch.zeros_like(per_row))
+    return (per_row * weight).sum() / weight.sum().clamp_min(1.0)
 
 
 def uniform_latent(n: int, dim: int, rng: torch.Generator, device: torch.device) -> torch.Tensor:
@@ -242,18 +259,19 @@ def recalibrate_batch_norm(generator: Generator, data: ShardDataset, batches: in
 
 
 def critic_step(state: TrainState, depth: torch.Tensor, real: torch.Tensor,
-                cfg: TrainConfig) -> dict[str, float]:
-    """One critic update on a batch of (depth, real grasp in network space)."""
+                cfg: TrainConfig, weight: torch.Tensor | None = None) -> dict[str, float]:
+    """One critic update on a batch of (depth, real grasp in network space); `weight` (n,):
+    only the rows that teach the pose (`RowWeights.pose`) count, each with its fake."""
     n, device = len(real), real.device
     z = uniform_latent(n, state.generator.cfg.latent_dim, state.noise, device)
     alpha = torch.rand(n, 1, generator=state.noise).to(device)
     with torch.no_grad():
         fake = generated(state.generator, z, state.generator.encode(depth), real[:, TYPE])
     features = state.critic.encode(depth)
-    real_score = state.critic.head(real, features).mean()
-    fake_score = state.critic.head(fake, features).mean()
+    real_score = weighted_mean(state.critic.head(real, features), weight)
+    fake_score = weighted_mean(state.critic.head(fake, features), weight)
     gp = gradient_penalty(lambda x: state.critic.head(x, features), real, fake, alpha,
-                          cfg.gp_lambda)
+                          cfg.gp_lambda, weight)
     loss = fake_score - real_score + gp
     state.opt_c.zero_grad(set_to_none=True)
     loss.backward()
@@ -295,42 +313,55 @@ def type_mix_nll(sample_types: torch.Tensor, own_types: torch.Tensor,
                  weight: torch.Tensor | None = None) -> torch.Tensor:
     """Mean −log of each row's own type (one-hot, (n, 4)) under the mean of its image's
     sample type distributions ((n, k, 4)): the likelihood of the label's type under the
-    generator's type mixture for that image. `weight` (n,): a weighted mean instead (0 when
-    every weight is 0), so that only some labels teach the type (`type_rows`)."""
+    generator's type mixture for that image. `weight` (n,): a weighted mean instead, so that
+    only some labels teach the type (`RowWeights.type`)."""
     mixture = sample_types.mean(dim=1)
-    nll = -torch.log((mixture * own_types).sum(dim=1) + 1e-12)
-    if weight is None:
-        return nll.mean()
-    return (nll * weight).sum() / weight.sum().clamp_min(1.0)
+    return weighted_mean(-torch.log((mixture * own_types).sum(dim=1) + 1e-12), weight)
 
 
-def type_rows(batch: Batch, cfg: TrainConfig, device: torch.device) -> torch.Tensor | None:
-    """Which of the batch's rows teach the grasp type (`train.<dataset>.type_labels`): every
-    row (None), or those whose label also survived the pushes (1.0, else 0.0)."""
-    if cfg.type_labels == "all":
-        return None
-    return torch.from_numpy((batch.pushes == 1).astype(np.float32)).to(device)
+@dataclass(frozen=True)
+class RowWeights:
+    """Which labels of a batch teach what (`train.<dataset>.pose_labels`, `type_labels`):
+    None where every label does (the default, and the unweighted means of before)."""
+
+    pose: torch.Tensor | None = None    # (n,) 1.0: the row's own grasp teaches the pose
+    labels: torch.Tensor | None = None  # (n, M) bool: the label-set grasps that do
+    type: torch.Tensor | None = None    # (n,) 1.0: the row's grasp type teaches the type
 
 
-def check_type_labels(data: ShardDataset, cfg: TrainConfig) -> None:
-    """With `type_labels: pushes`, refuse data whose labels lack the pushes outcome (their
-    labeller did not run the pushes) or where none survived, before any epoch is spent."""
-    if cfg.type_labels == "all":
+def row_weights(batch: Batch, cfg: TrainConfig, device: torch.device) -> RowWeights:
+    """Per row of `batch`: every label, or only those that also survived the pushes (the
+    shards' `pushes`), for the pose terms and for the type term."""
+    def survived(codes: np.ndarray) -> torch.Tensor:
+        return torch.from_numpy(codes == 1).to(device)
+
+    pose = cfg.pose_labels == "pushes"
+    return RowWeights(pose=survived(batch.pushes).float() if pose else None,
+                      labels=survived(batch.label_pushes) if pose else None,
+                      type=survived(batch.pushes).float() if cfg.type_labels == "pushes"
+                      else None)
+
+
+def check_label_choice(data: ShardDataset, cfg: TrainConfig) -> None:
+    """With `pose_labels` or `type_labels: pushes`, refuse data whose labels lack the pushes
+    outcome (their labeller did not run the pushes) or where none survived, before any epoch
+    is spent."""
+    asked = [k for k in ("pose_labels", "type_labels") if getattr(cfg, k) == "pushes"]
+    if not asked:
         return
     survived, failed, unknown = data.pushes_counts()
     if unknown:
-        raise ShardDataError(f"train.<dataset>.type_labels is 'pushes' but {unknown} of the "
+        raise ShardDataError(f"train.<dataset>.{asked[0]} is 'pushes' but {unknown} of the "
                              f"{data.num_rows} shard rows carry no pushes outcome: their "
                              "labeller did not run the pushes (label_primitives with "
                              "simulation.disturbance does)")
     if not survived:
-        raise ShardDataError(f"train.<dataset>.type_labels is 'pushes' but none of the "
+        raise ShardDataError(f"train.<dataset>.{asked[0]} is 'pushes' but none of the "
                              f"{failed} shard rows' labels survived the pushes")
 
 
 def generator_step(state: TrainState, depth: torch.Tensor, labels: torch.Tensor,
-                   cfg: TrainConfig, type_weight: torch.Tensor | None = None
-                   ) -> dict[str, float]:
+                   cfg: TrainConfig, weights: RowWeights = RowWeights()) -> dict[str, float]:
     """One generator update: −critic score, plus two distance terms and a type term when they
     have weight.
 
@@ -353,8 +384,10 @@ def generator_step(state: TrainState, depth: torch.Tensor, labels: torch.Tensor,
       the sample's own type, and a saturated softmax passes no gradient back to a dropped type.
       With a type head the samples are of the row's own type (`generated`), and the term is
       the head's likelihood of that type instead: the same cross-entropy, the head's p(type |
-      depth) standing for the samples' mixture. `type_weight` (n,) weights the rows of this
-      term alone (`type_rows`).
+      depth) standing for the samples' mixture.
+
+    `weights` says which labels teach the pose (the adversarial and both distance terms: the
+    rows and the label-set grasps) and which the type (`row_weights`).
 
     The critic's depth features carry no gradient to G.
     """
@@ -368,24 +401,27 @@ def generator_step(state: TrainState, depth: torch.Tensor, labels: torch.Tensor,
     own = state.generator.encode(depth)
     fake = generated(state.generator, z, own.repeat_interleave(k, dim=0),
                      labels[:, 0, TYPE].repeat_interleave(k, dim=0))
-    adversarial = -state.critic.head(fake, features.repeat_interleave(k, dim=0)).mean()
+    scores = state.critic.head(fake, features.repeat_interleave(k, dim=0)).view(n, k)
+    adversarial = -weighted_mean(scores, weights.pose)
     losses = {"generator_loss": adversarial.item()}
     loss = adversarial
     per_image = fake.view(n, k, -1)
     if cfg.best_of_many_weight > 0:
         nearest = grasp_distance(per_image, labels[:, None, 0])
-        best_of_many = nearest.min(dim=1).values.mean()
+        best_of_many = weighted_mean(nearest.min(dim=1).values, weights.pose)
         loss = loss + cfg.best_of_many_weight * best_of_many
         losses["best_of_many"] = best_of_many.item()
     if cfg.nearest_label_weight > 0:
         to_labels = grasp_distance(per_image[:, :, None], labels[:, None])
-        nearest_label = to_labels.min(dim=2).values.mean()
+        if weights.labels is not None:
+            to_labels = to_labels.masked_fill(~weights.labels[:, None], torch.inf)
+        nearest_label = weighted_mean(to_labels.min(dim=2).values, weights.pose)
         loss = loss + cfg.nearest_label_weight * nearest_label
         losses["nearest_label"] = nearest_label.item()
     if cfg.type_mix_weight > 0:
         mixture = (per_image[..., TYPE] if state.generator.type_head is None
                    else state.generator.type_probs(own)[:, None])
-        type_mix = type_mix_nll(mixture, labels[:, 0, TYPE], type_weight)
+        type_mix = type_mix_nll(mixture, labels[:, 0, TYPE], weights.type)
         loss = loss + cfg.type_mix_weight * type_mix
         losses["type_mix"] = type_mix.item()
     state.opt_g.zero_grad(set_to_none=True)
@@ -422,13 +458,13 @@ def run_epoch(state: TrainState, data: ShardDataset, cfg: TrainConfig,
         labels = network_labels(batch, state.generator.cfg, cfg, device)
         real = labels[:, 0]
         wait += time.perf_counter() - t0
+        weights = row_weights(batch, cfg, device)
         set_learning_rate(state, cfg, cfg.epochs * len(data))
-        for key, value in critic_step(state, depth, real, cfg).items():
+        for key, value in critic_step(state, depth, real, cfg, weights.pose).items():
             sums[key] += value
         state.step += 1
         if state.step % cfg.n_critic == 0:
-            weight = type_rows(batch, cfg, device)
-            for key, value in generator_step(state, depth, labels, cfg, weight).items():
+            for key, value in generator_step(state, depth, labels, cfg, weights).items():
                 g_sums[key] = g_sums.get(key, 0.0) + value
             g_steps += 1
             update_ema(state, cfg.ema_decay)
@@ -452,8 +488,9 @@ def resume_key(model_cfg: ModelConfig, train_cfg: TrainConfig, depth_range: Dept
              if k not in RESUMABLE_CHANGES or k in fixed}
     if not train_cfg.init_from:
         del train["init_from"]  # the key of a fresh run, as before init_from existed
-    if train_cfg.type_labels == "all":
-        del train["type_labels"]  # as before type_labels existed
+    for choice in ("pose_labels", "type_labels"):
+        if train[choice] == "all":
+            del train[choice]  # the key of before the choice existed
     key = {"network": network_config(model_cfg, depth_range, camera), "train": train,
            "data": data.fingerprint()}
     if init:
@@ -625,7 +662,7 @@ def _train(data: ShardDataset, model_cfg: ModelConfig, train_cfg: TrainConfig,
     if state.generator.frame.kind != "world" and data.frame != state.generator.frame:
         raise ValueError(f"train.frame is {train_cfg.frame!r} but the training data reads "
                          f"headings with {data.frame}: pass ShardDataset(frame=...) the same")
-    check_type_labels(data, train_cfg)
+    check_label_choice(data, train_cfg)
     init_dir = None if init_dir is None else Path(init_dir)
     if init_dir is not None:
         load_init(state, init_dir, depth_range, camera)
