@@ -95,17 +95,18 @@ def image_groups(path: Path) -> np.ndarray:
     return np.unique(np.char.add(np.char.add(ids, "\x00"), rotation), return_inverse=True)[1]
 
 
-def label_sets(groups: np.ndarray, grasp: np.ndarray, size: int) -> np.ndarray:
-    """(n, size, D): each row's grasp (D values: 11, or a grasp's pushes code), then the other
-    grasps of its group, then its own again."""
-    sets = np.repeat(grasp[:, None], size, axis=1)
+def label_set_rows(groups: np.ndarray, size: int) -> np.ndarray:
+    """(n, size) row indices of each row's label set: the row itself, then the other rows of
+    its group, then itself again. `grasp[rows]` is the label sets, `pushes[rows]` their
+    outcomes."""
+    rows = np.repeat(np.arange(len(groups))[:, None], size, axis=1)
     order = np.argsort(groups, kind="stable")
     bounds = np.flatnonzero(np.diff(groups[order])) + 1
     for members in np.split(order, bounds):
         for row in members:
             others = members[members != row][:size - 1]
-            sets[row, 1:1 + len(others)] = grasp[others]
-    return sets
+            rows[row, 1:1 + len(others)] = others
+    return rows
 
 
 def shards_digest(paths: list[Path]) -> str:
@@ -136,11 +137,12 @@ class ShardDataset:
                                  f"of {batch_size}")
         self.batch_size, self.seed = batch_size, seed
         self.frame = frame if frame is not None and frame.kind != "world" else None
-        self._groups = {p: image_groups(p) for p in self.paths}
+        groups = {p: image_groups(p) for p in self.paths}
+        self.label_set_size = max(int(np.bincount(g).max()) for g in groups.values())
+        self._set_rows = {p: label_set_rows(g, self.label_set_size) for p, g in groups.items()}
         self._headings: dict[Path, np.ndarray] = {}
         self._reader = ThreadPoolExecutor(max_workers=1, thread_name_prefix="shard-reader")
         self._ahead: tuple[int, int, Future] | None = None  # (epoch, shard, its reading)
-        self.label_set_size = max(int(np.bincount(g).max()) for g in self._groups.values())
         self.streaming = self.num_rows > max_rows_in_memory
         self._arrays = None if self.streaming else self._load_all()
 
@@ -149,11 +151,11 @@ class ShardDataset:
         heading frame.
 
         Streaming reads every shard again each epoch; its headings (4 bytes a row, most of
-        a shard's reading time) are kept from the first time instead of measured again."""
+        a shard's reading time) and its label sets' rows are kept from the first time instead
+        of found again."""
         depth, grasp, pushes = load_shard(path)
-        groups, size = self._groups[path], self.label_set_size
-        arrays = [depth, grasp, label_sets(groups, grasp, size), pushes,
-                  label_sets(groups, pushes[:, None], size)[..., 0]]
+        rows = self._set_rows[path]
+        arrays = [depth, grasp, grasp[rows], pushes, pushes[rows]]
         if self.frame is None:
             return arrays
         if path not in self._headings:
