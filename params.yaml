@@ -99,6 +99,11 @@ sampling:              # how every stage that samples the generator draws a gras
                        # random sample +2.2 to +3.0 points under both protocols, types among
                        # 32 samples 2.8-2.9 where the reference has >= 2 (docs/gan.md, "A type
                        # temperature"); ignored by a latent type
+  type_weights: [0.1, 0.3, 0.2, 0.5]  # then each type's probability times this (two-, three-,
+                       # all-finger, power), renormalised: the planner's type_prior laid on the
+                       # head's p(type | depth); [1, 1, 1, 1]: none. Chosen on validation
+                       # primitives: random sample with the pushes +1.5 / +2.3 points on two
+                       # training seeds, protocol 1 level (docs/gan.md, "A type prior at sampling")
 
 # The baselines' settings, shared by the stages that plan, fit or sample grasps.
 planner:               # hand-engineered planner (graspwgan.baselines.planner); palm-frame offsets in m

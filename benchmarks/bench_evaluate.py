@@ -47,8 +47,7 @@ def main(objects: int = 3000, workers: int = 2, out: Path | None = None) -> None
     params = dataclasses.replace(
         params, simulation=dataclasses.replace(params.simulation, workers=workers),
         evaluate_primitives=dataclasses.replace(params.evaluate_primitives, coverage_objects=0))
-    generator, _ = load_generator("models/primitives",
-                                  type_temperature=params.sampling.type_temperature)
+    generator, _ = load_generator("models/primitives", sampling=params.sampling)
     start = time.perf_counter()
     records, div = evaluate_primitives(test, generator, params, progress=False,
                                        critic=load_critic("models/primitives"),

@@ -103,8 +103,7 @@ def main(objects: int = 150, workers: int = 2,
     cfg = params.evaluate_primitives
     yaws = object_yaws(len(test), cfg.seed)
     images = render_at_yaws(test, yaws, params.camera)
-    generator, _ = load_generator(REPO / "models" / "primitives",
-                                  type_temperature=params.sampling.type_temperature)
+    generator, _ = load_generator(REPO / "models" / "primitives", sampling=params.sampling)
     gan = gan_grasps(generator, images, 1, cfg.seed)[:, 0]
     trials = method_grasps(test, yaws, images, {"gan": gan}, params.camera, params.fitting,
                            params.planner, progress=False)

@@ -88,8 +88,7 @@ def main() -> None:
     params = dataclasses.replace(params, evaluate_ycb=dataclasses.replace(
         params.evaluate_ycb, seed=args.scene_seed, yaws_per_object=args.yaws))
     objects = load_split("ycb", "test")
-    temperature = params.sampling.type_temperature  # as evaluate_ycb samples
-    generators = {name: load_generator(d, type_temperature=temperature)[0]
+    generators = {name: load_generator(d, sampling=params.sampling)[0]  # as evaluate_ycb
                   for name, d in dirs.items()}
     proposed = proposals(params, objects, generators, load_ranker("models/ranker.pt"))
     trials = simulate_table(proposed, objects, params.simulation, params.hand, progress=True)

@@ -48,7 +48,7 @@ def main(generator: Annotated[Path | None, typer.Option(help="a model dir, e.g. 
         from graspwgan.gan.sampling import load_generator
 
         sampling = load_section(PARAMS, "sampling", SamplingConfig)
-        gen, _ = load_generator(generator, type_temperature=sampling.type_temperature)
+        gen, _ = load_generator(generator, sampling=sampling)
     fit_cfg = load_section(PARAMS, "fitting", FitConfig)
     planner_cfg = load_section(PARAMS, "planner", PlannerConfig)
     for oid, k, yaw in scene_yaws(list(by_id), cfg):

@@ -30,7 +30,7 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitiv
          success: Path = Path("models/success/primitives.pt"),
          reports: Path = Path("reports")) -> None:
     p = Params.load(params)
-    generator, _ = load_generator(model, type_temperature=p.sampling.type_temperature)
+    generator, _ = load_generator(model, sampling=p.sampling)
     objects = load_split("primitives", "test")
     with trial_engine(p.engine):
         records, div = evaluate_primitives(objects, generator, p, critic=load_critic(model),

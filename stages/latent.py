@@ -23,7 +23,7 @@ app = typer.Typer(add_completion=False)
 def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitives"),
          reports: Path = Path("reports")) -> None:
     p = Params.load(params)
-    generator, _ = load_generator(model, type_temperature=p.sampling.type_temperature)
+    generator, _ = load_generator(model, sampling=p.sampling)
     objects = load_split("primitives", "test")
     fig_dir = reports / "figures" / "latent"
     fig_dir.mkdir(parents=True, exist_ok=True)

@@ -25,7 +25,7 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitiv
          metrics_out: Path = Path("reports/metrics/success.json")) -> None:
     p = Params.load(params)
     cfg = success_config(p.train_success, p.camera)
-    generator, _ = load_generator(model, type_temperature=p.sampling.type_temperature)
+    generator, _ = load_generator(model, sampling=p.sampling)
     objects = load_split("primitives", "train")
     with trial_engine(p.engine):
         data = simulate_samples(objects, generator, cfg, p.camera, p.simulation, p.hand)

@@ -20,11 +20,17 @@ from graspwgan.core.atomic import output_set
 from graspwgan.core.config import load_section
 from graspwgan.core.errors import ConfigError
 from graspwgan.core.grasp import make_grasp, validation_error
-from graspwgan.core.params import ModelConfig, TrainConfig
+from graspwgan.core.params import ModelConfig, SamplingConfig, TrainConfig
 from graspwgan.core.rotations import quat_about_z
 from graspwgan.data.shards import ShardRows, write_shards
 from graspwgan.gan.batches import ShardDataError, ShardDataset
-from graspwgan.gan.networks import DepthRange, Generator, from_network_space, quantile_types
+from graspwgan.gan.networks import (
+    DepthRange,
+    Generator,
+    from_network_space,
+    quantile_types,
+    weighted,
+)
 from graspwgan.gan.sampling import load_generator, sample_grasps, types_to_one_hot
 from graspwgan.gan.trainer import (
     build_state,
@@ -348,13 +354,14 @@ def test_rows_of_no_weight_do_not_teach_the_type() -> None:
 
     samples = torch.tensor([[[0.5, 0.5, 0, 0]], [[0.9, 0.1, 0, 0]]])
     own = torch.tensor([[1.0, 0, 0, 0], [0, 1.0, 0, 0]])
-    weighted = type_mix_nll(samples, own, torch.tensor([1.0, 0.0]))
-    assert weighted.item() == pytest.approx(-np.log(0.5), abs=1e-6)
+    nll = type_mix_nll(samples, own, torch.tensor([1.0, 0.0]))
+    assert nll.item() == pytest.approx(-np.log(0.5), abs=1e-6)
     assert type_mix_nll(samples, own, torch.zeros(2)).item() == 0.0
 
 
-def test_a_type_temperature_sharpens_the_types_sampling_draws(tmp_path: Path) -> None:
-    """At T the types drawn follow p ** (1 / T), renormalised; T = 1 is the head's own p."""
+def test_type_temperature_and_weights_shape_the_drawn_types(tmp_path: Path) -> None:
+    """The types drawn follow p ** (1 / T) * w, renormalised; T = 1 with equal weights is the
+    head's own p, and a type the head gives no mass gets none whatever its weight."""
     torch.manual_seed(0)
     generator = Generator(dataclasses.replace(MODEL, type_from="head"), DEPTH)
     with torch.no_grad():
@@ -363,14 +370,17 @@ def test_a_type_temperature_sharpens_the_types_sampling_draws(tmp_path: Path) ->
     image = toy_images()[1:]
     with torch.inference_mode():
         p = generator.eval().type_probs(generator.encode(torch.from_numpy(image)))[0].numpy()
-    for t in (1.0, 0.5):
-        loaded = load_generator(tmp_path, type_temperature=t)[0]
+    for t, w in ((1.0, (1.0, 1.0, 1.0, 1.0)), (0.5, (1.0, 1.0, 1.0, 1.0)),
+                 (1.0, (0.1, 0.3, 0.2, 0.5)), (0.5, (0.1, 0.3, 0.2, 0.5))):
+        loaded = load_generator(tmp_path, sampling=SamplingConfig(t, w))[0]
         kinds = sample_grasps(loaded, image, n_per_image=20_000, seed=3)[0, :, 7:].argmax(-1)
-        want = p ** (1 / t) / (p ** (1 / t)).sum()
-        assert np.allclose(np.bincount(kinds, minlength=4) / 20_000, want, atol=0.01), (t, want)
+        want = p ** (1 / t) * np.array(w) / (p ** (1 / t) * np.array(w)).sum()
+        assert np.allclose(np.bincount(kinds, minlength=4) / 20_000, want, atol=0.01), (t, w)
     assert np.array_equal(sample_grasps(load_generator(tmp_path)[0], image, 50, seed=1),
-                          sample_grasps(load_generator(tmp_path, type_temperature=1.0)[0],
-                                        image, 50, seed=1))
+                          sample_grasps(load_generator(tmp_path, sampling=SamplingConfig(
+                              1.0, (2.0, 2.0, 2.0, 2.0)))[0], image, 50, seed=1))
+    none = weighted(torch.tensor([[0.0, 0.5, 0.5, 0.0]]), (1.0, 1.0, 1.0, 100.0))
+    assert none[0, 3].item() == 0.0 and none.sum().item() == pytest.approx(1.0)
 
 
 def test_a_type_head_needs_the_type_term_that_trains_it() -> None:
@@ -619,6 +629,9 @@ def test_cli_sample_prints_grasps(tmp_path: Path) -> None:
     assert len(records) == 5 and {"px", "qw", "t3", "type"} <= set(records[0])
     csv_out = runner.invoke(app, [*args, "--format", "csv"])
     assert csv_out.exit_code == 0 and len(csv_out.stdout.strip().splitlines()) == 6
+    for bad, words in (("1,1,1", "4 comma-separated"), ("1,1,0,1", "every weight must be > 0")):
+        refused = runner.invoke(app, [*args, "--type-weights", bad])
+        assert refused.exit_code == 2 and words in refused.output, refused.output
 
 
 def test_params_sections_load() -> None:

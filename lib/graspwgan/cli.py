@@ -227,8 +227,17 @@ def sample(
     type_temperature: Annotated[float, typer.Option(
         min=0.01, help="Type head: draw types from p(type | depth) ** (1 / T), as "
                        "params.yaml `sampling.type_temperature` (the stages' 0.5).")] = 0.5,
+    type_weights: Annotated[str, typer.Option(
+        help="Type head: then weight the four types' probabilities by these, in the order "
+             "two,three,all-finger,power, as params.yaml `sampling.type_weights` (the "
+             "stages' 0.1,0.3,0.2,0.5).")] = "0.1,0.3,0.2,0.5",
 ) -> None:
     """Print grasps sampled from a trained generator for the given depth image(s)."""
+    weights = _floats(type_weights, 4, "--type-weights")
+    if min(weights) <= 0:
+        raise typer.BadParameter(f"{type_weights!r}: every weight must be > 0",
+                                 param_hint="--type-weights")
+    from graspwgan.core.params import SamplingConfig
     from graspwgan.gan.sampling import (
         format_grasps,
         load_depth_file,
@@ -237,7 +246,7 @@ def sample(
         types_to_one_hot,
     )
 
-    generator, _ = load_generator(model, type_temperature=type_temperature)
+    generator, _ = load_generator(model, sampling=SamplingConfig(type_temperature, weights))
     images = load_depth_file(depth, generator.depth_range)
     grasps = sample_grasps(generator, images, n, seed=seed)
     typer.echo(format_grasps(grasps if soft else types_to_one_hot(grasps), format.value),

@@ -92,8 +92,7 @@ class Grasper:
              work_dir: str | Path | None = None) -> Grasper:
         """`work_dir` keeps prepared objects (convex parts, rest pose); default: a temp dir."""
         loaded = Params.load(params)
-        generator, _ = load_generator(model_dir,
-                                      type_temperature=loaded.sampling.type_temperature)
+        generator, _ = load_generator(model_dir, sampling=loaded.sampling)
         work = Path(work_dir) if work_dir else Path(tempfile.mkdtemp(prefix="graspwgan-"))
         train = loaded.train.get(Path(model_dir).name)  # models/<dataset>, as the stage writes
         half_turn = train is not None and train.symmetry == "half_turn"

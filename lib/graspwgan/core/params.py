@@ -485,11 +485,15 @@ class EvaluateConfig:
 @dataclass(frozen=True)
 class SamplingConfig:
     """`sampling`: how every stage that samples the generator draws a grasp's type. With a
-    type head the type is z_1's quantile under p(type | depth) ** (1 / type_temperature),
-    renormalised: 1 is the head's own distribution, below 1 sharper (docs/gan.md, "A type
-    temperature"). A generator without a type head ignores it."""
+    type head the type is z_1's quantile under p(type | depth) ** (1 / type_temperature) ·
+    type_weights, renormalised: temperature 1 is the head's own distribution, below 1 sharper
+    (docs/gan.md, "A type temperature"); the weights are a prior over the four types (in
+    `GRASP_TYPES` order) laid on every image's distribution, equal weights none (docs/gan.md,
+    "A type prior at sampling"). A generator without a type head ignores both."""
 
     type_temperature: float = field(default=1.0, metadata=bounded(gt=0))
+    type_weights: tuple[float, ...] = field(default=(1.0, 1.0, 1.0, 1.0),
+                                            metadata=bounded(gt=0, length=4))
 
 
 @dataclass(frozen=True)

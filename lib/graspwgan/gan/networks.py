@@ -180,6 +180,16 @@ def tempered(probs: torch.Tensor, temperature: float) -> torch.Tensor:
     return sharp / sharp.sum(dim=1, keepdim=True)
 
 
+def weighted(probs: torch.Tensor, weights: tuple[float, ...]) -> torch.Tensor:
+    """probs (N, K) times one weight per class, renormalised (`sampling.type_weights`): a prior
+    over the classes laid on each image's distribution; a class the distribution gives no
+    mass keeps none, and equal weights return `probs` itself."""
+    if len(set(weights)) == 1:
+        return probs
+    scaled = probs * torch.tensor(weights, dtype=probs.dtype, device=probs.device)
+    return scaled / scaled.sum(dim=1, keepdim=True)
+
+
 class Generator(nn.Module):
     """(z, depth) → grasp in network space; `encode` once per image, `decode` per latent.
 
@@ -203,6 +213,7 @@ class Generator(nn.Module):
         self.out = nn.Linear(sizes[-1], GRASP_DIM - n_types if typed else GRASP_DIM)
         self.type_head = nn.Linear(cfg.depth_features, n_types) if typed else None
         self.type_temperature = 1.0  # sampling's sharpening of p(type | depth): not trained
+        self.type_weights = (1.0,) * n_types  # sampling's prior over the types: not trained
 
     def encode(self, depth: torch.Tensor) -> torch.Tensor:
         return self.encoder(depth)
@@ -214,8 +225,10 @@ class Generator(nn.Module):
         return torch.softmax(self.type_head(features), dim=1)
 
     def sampling_probs(self, features: torch.Tensor) -> torch.Tensor:
-        """The distribution sampling draws types from (`tempered` at `type_temperature`)."""
-        return tempered(self.type_probs(features), self.type_temperature)
+        """The distribution sampling draws types from: `tempered` at `type_temperature`, then
+        `weighted` by `type_weights`."""
+        return weighted(tempered(self.type_probs(features), self.type_temperature),
+                        self.type_weights)
 
     def decode(self, z: torch.Tensor, features: torch.Tensor) -> torch.Tensor:
         if self.type_head is None:

@@ -18,7 +18,7 @@ import torch
 from graspwgan.core.atomic import read_torch
 from graspwgan.core.errors import GraspwganError, InputFileError, UsageError
 from graspwgan.core.grasp import GRASP_DIM, GRASP_TYPES, QUAT, TYPE
-from graspwgan.core.params import DEPTH_PIXELS
+from graspwgan.core.params import DEPTH_PIXELS, SamplingConfig
 from graspwgan.core.rotations import quat_canonical
 from graspwgan.gan.inference import inference_form
 from graspwgan.gan.latents import pool_size, steady_latents
@@ -36,12 +36,12 @@ GENERATOR_FILE = "generator.pt"
 CHUNK_ROWS = 1 << 16  # grasps per forward pass: bounds memory for very large requests
 
 
-def load_generator(model_dir: str | Path, inference: bool = True, type_temperature: float = 1.0
-                   ) -> tuple[Generator, dict[str, Any]]:
+def load_generator(model_dir: str | Path, inference: bool = True,
+                   sampling: SamplingConfig | None = None) -> tuple[Generator, dict[str, Any]]:
     """The generator saved by training (a model dir or the .pt file), in eval mode, on CPU:
     in its inference form (graspwgan.gan.inference), or as trained (`inference=False`: with
-    its batch norms, e.g. to go on training it); drawing types at `type_temperature`
-    (`sampling.type_temperature`)."""
+    its batch norms, e.g. to go on training it); drawing types as `sampling` says (the
+    `sampling` params; None: the type head's own distribution)."""
     path = Path(model_dir)
     if path.is_dir():
         path = path / GENERATOR_FILE
@@ -60,7 +60,9 @@ def load_generator(model_dir: str | Path, inference: bool = True, type_temperatu
     generator = Generator(model_cfg, depth_range, camera)
     generator.load_state_dict(payload["state_dict"])
     generator.eval()
-    generator.type_temperature = type_temperature
+    sampling = sampling or SamplingConfig()
+    generator.type_temperature = sampling.type_temperature
+    generator.type_weights = tuple(float(w) for w in sampling.type_weights)
     return (inference_form(generator) if inference else generator), payload["config"]
 
 

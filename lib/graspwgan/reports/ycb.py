@@ -82,8 +82,8 @@ class YcbGan:
 
 def load_ycb_gan(model_dir: Path, params: Params) -> YcbGan:
     """The generator and critic of `model_dir`, trained with `params.train.ycb`, drawing types
-    at `params.sampling.type_temperature`."""
-    generator, _ = load_generator(model_dir, type_temperature=params.sampling.type_temperature)
+    as `params.sampling` says."""
+    generator, _ = load_generator(model_dir, sampling=params.sampling)
     train = params.train.get("ycb")
     return YcbGan(generator, load_critic(model_dir),
                   train is not None and train.symmetry == "half_turn")

@@ -1,0 +1,151 @@
+"""Which type prior at sampling? Screened without retraining, on validation primitives.
+
+`sampling.type_weights` lays a prior over the four grasp types on the type head's tempered
+p(type | depth) (docs/gan.md, "A type prior at sampling"). This draws, for each way given, one
+grasp per object and latent seed from the committed generator: the type by z_1's quantile under
+p(type | depth) ** (1 / T) * w, renormalised, the pose from the same latent (as sampling does),
+and simulates it under both protocols, paired per object with the Baseline (the planner's top
+grasp on the true shape; an object's draws one cluster). Each way is `T:w0,w1,w2,w3`. It also
+prints the distinct types among 32 draws per object and the type entropy, the diversity a way
+keeps.
+
+The objects are `--objects validation` (the default: 600 primitives drawn like the test split
+from another seed, at their own seeded yaws, so that choosing a prior does not choose it on the
+objects that measure it) or `test` (the stage's 600 test objects, yaws and images).
+
+    python benchmarks/bench_type_prior.py [--objects validation|test] [--seeds 0 1] \\
+        [--ways 0.5:1,1,1,1 0.5:0.1,0.3,0.2,0.5 ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import torch
+from bench_type_choice import planner_grasps, summary
+
+from graspwgan.core.grasp import GRASP_TYPES, QUAT
+from graspwgan.core.params import Params
+from graspwgan.core.rotations import quat_canonical
+from graspwgan.gan.networks import Generator, from_network_space, quantile_types
+from graspwgan.gan.sampling import load_generator
+from graspwgan.objects.datasets import load_split
+from graspwgan.objects.primitives import objects_from_table, sample_primitives
+from graspwgan.scene.depth import object_yaws, render_at_yaws
+from graspwgan.sim.engine import evaluate_trials
+
+VALIDATION_SEED_OFFSET = 7919  # prep_primitives.seed + this draws the validation objects
+VALIDATION_YAW_SEED = 4242
+DEFAULT_WAYS = ["0.5:1,1,1,1", "0.5:0.1,0.3,0.2,0.5", "0.5:0.01,0.09,0.04,0.25",
+                "1:1,1,1,1", "1:0.1,0.3,0.2,0.5"]
+
+
+def parse_way(text: str) -> tuple[float, np.ndarray]:
+    """`T:w0,w1,w2,w3` as the temperature and the four weights."""
+    t, _, w = text.partition(":")
+    weights = np.array([float(v) for v in w.split(",")])
+    if len(weights) != len(GRASP_TYPES) or (weights <= 0).any() or float(t) <= 0:
+        raise SystemExit(f"{text!r}: want T:w0,w1,w2,w3 with T > 0 and every weight > 0")
+    return float(t), weights
+
+
+def objects_and_yaws(p: Params, which: str) -> tuple[list, np.ndarray]:
+    """The test split at the stage's yaws, or 600 validation primitives at their own."""
+    if which == "test":
+        objects = load_split("primitives", "test")
+        return objects, object_yaws(len(objects), p.evaluate_primitives.seed)
+    prim = dataclasses.replace(p.prep_primitives, n_train=1, n_test_per_shape=200,
+                               seed=p.prep_primitives.seed + VALIDATION_SEED_OFFSET)
+    table = sample_primitives(prim)
+    objects = objects_from_table(table[table.split == "test"])
+    return objects, object_yaws(len(objects), VALIDATION_YAW_SEED)
+
+
+def way_probs(head: np.ndarray, temperature: float, weights: np.ndarray) -> np.ndarray:
+    """(N, 4) the tempered and weighted type distribution of each image."""
+    scaled = head ** (1.0 / temperature) * weights
+    return scaled / scaled.sum(axis=1, keepdims=True)
+
+
+def drawn_grasps(generator: Generator, features: torch.Tensor, heading, probs: np.ndarray,
+                 z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(N, 11) world-frame grasps and (N,) types drawn from `probs` with latents `z`."""
+    types, pose = quantile_types(torch.from_numpy(probs.astype(np.float32)), torch.from_numpy(z))
+    with torch.inference_mode():
+        net = generator.decode_typed(pose, features, types)
+        grasps = from_network_space(net, generator.cfg, heading).numpy().astype(np.float64)
+    grasps[:, QUAT] = quat_canonical(grasps[:, QUAT])
+    return grasps, types.argmax(dim=1).numpy()
+
+
+def diversity(probs: np.ndarray) -> tuple[float, float]:
+    """Distinct types among 32 quantile draws per image, and the mean entropy (bits)."""
+    n = len(probs)
+    z = np.random.default_rng(0).uniform(-1, 1, (n * 32, 1)).astype(np.float32)
+    types, _ = quantile_types(torch.from_numpy(np.repeat(probs, 32, 0).astype(np.float32)),
+                              torch.from_numpy(z))
+    distinct = float((types.view(n, 32, -1).sum(dim=1) > 0).sum(dim=1).float().mean())
+    entropy = float(-(probs * np.log2(np.clip(probs, 1e-12, 1.0))).sum(axis=1).mean())
+    return distinct, entropy
+
+
+def run(params: Path, model: Path, which: str, seeds: list[int], ways: list[str]) -> None:
+    """Print each way's type counts, success under both protocols paired against the
+    Baseline, and the diversity it keeps."""
+    start = time.perf_counter()
+    p = Params.load(params)
+    generator, _ = load_generator(model)
+    if generator.type_head is None:
+        raise SystemExit(f"{model}: no type head (model.type_from: latent); nothing to weigh")
+    objects, yaws = objects_and_yaws(p, which)
+    images = render_at_yaws(objects, yaws, p.camera)
+    ids = [o.object_id for o in objects]
+    depth = torch.from_numpy(images.reshape(len(images), -1).astype(np.float32))
+    with torch.inference_mode():
+        features = generator.encode(depth)
+        head = generator.type_probs(features).numpy().astype(np.float64)
+    heading = (None if generator.frame.kind == "world"
+               else torch.from_numpy(generator.frame.headings(depth.numpy())))
+    base = evaluate_trials(objects, planner_grasps(objects, yaws, p.planner), yaws,
+                           p.simulation, p.hand).assign(method="baseline", object_id=ids)
+    parsed = {w: parse_way(w) for w in ways}
+    records, counts = [], {w: np.zeros(len(GRASP_TYPES), int) for w in ways}
+    for seed in seeds:
+        z = np.random.default_rng(seed).uniform(-1, 1, (len(objects), generator.cfg.latent_dim))
+        records.append(base.assign(seed=seed))
+        for way, (t, w) in parsed.items():
+            grasps, types = drawn_grasps(generator, features, heading, way_probs(head, t, w),
+                                         z.astype(np.float32))
+            trials = evaluate_trials(objects, grasps, yaws, p.simulation, p.hand, progress=False)
+            records.append(trials.assign(method=way, object_id=ids, seed=seed))
+            counts[way] += np.bincount(types, minlength=len(GRASP_TYPES))
+    table = pd.concat(records, ignore_index=True)
+    print(f"{which}: {len(objects)} objects x {len(seeds)} latent draws; Baseline success "
+          f"{100 * base['success'].mean():.1f} %, with the pushes "
+          f"{100 * base['disturb_success'].mean():.1f} %")
+    for way, (t, w) in parsed.items():
+        distinct, entropy = diversity(way_probs(head, t, w))
+        print(f"{summary(table, way, counts[way])}; {distinct:.2f} distinct types among 32 "
+              f"draws, entropy {entropy:.2f} bits")
+    print(f"{len(table)} trials in {time.perf_counter() - start:.0f} s")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
+    parser.add_argument("--model", type=Path, default=Path("models/primitives"))
+    parser.add_argument("--objects", choices=["validation", "test"], default="validation")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1],
+                        help="one latent draw per object for each")
+    parser.add_argument("--ways", nargs="+", default=DEFAULT_WAYS, help="T:w0,w1,w2,w3 each")
+    args = parser.parse_args()
+    run(args.params, args.model, args.objects, args.seeds, args.ways)
+
+
+if __name__ == "__main__":
+    main()
