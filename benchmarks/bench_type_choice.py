@@ -53,11 +53,23 @@ def typed_grasps(generator: Generator, images: np.ndarray, z: np.ndarray,
         features = generator.encode(depth)
         probs = tempered(generator.type_probs(features), temperature)
         drawn, pose_z = quantile_types(probs, torch.from_numpy(z))
-        chosen = drawn if types is None else torch.eye(len(GRASP_TYPES))[types]
-        net = generator.decode_typed(pose_z, features, chosen)
-        heading = None
-        if generator.frame.kind != "world":
-            heading = torch.from_numpy(generator.frame.headings(depth.numpy()))
+    chosen = drawn if types is None else torch.eye(len(GRASP_TYPES))[types]
+    return placed_grasps(generator, features, image_headings(generator, depth), chosen, pose_z)
+
+
+def image_headings(generator: Generator, depth: torch.Tensor) -> torch.Tensor | None:
+    """(N,) each flattened image's heading in the generator's frame; None in the world frame."""
+    if generator.frame.kind == "world":
+        return None
+    return torch.from_numpy(generator.frame.headings(depth.numpy()))
+
+
+def placed_grasps(generator: Generator, features: torch.Tensor, heading: torch.Tensor | None,
+                  types: torch.Tensor, pose_z: torch.Tensor) -> np.ndarray:
+    """(N, 11) world-frame grasps the generator places for one-hot `types` (N, 4) at pose
+    latents `pose_z` on encoded images `features`."""
+    with torch.inference_mode():
+        net = generator.decode_typed(pose_z, features, types)
         grasps = from_network_space(net, generator.cfg, heading).numpy().astype(np.float64)
     grasps[:, QUAT] = quat_canonical(grasps[:, QUAT])
     return grasps
@@ -70,10 +82,16 @@ def types_among(generator: Generator, images: np.ndarray, n: int, temperature: f
     depth = torch.from_numpy(images.reshape(len(images), -1).astype(np.float32))
     with torch.inference_mode():
         probs = tempered(generator.type_probs(generator.encode(depth)), temperature)
-    z = torch.from_numpy(np.random.default_rng(0).uniform(-1, 1, (len(images) * n, 1))
+    return type_diversity(probs, n)
+
+
+def type_diversity(probs: torch.Tensor, n: int) -> tuple[float, float]:
+    """Distinct grasp types per image among `n` quantile draws from `probs` (N, 4), seeded,
+    and the mean entropy (bits) of `probs`."""
+    z = torch.from_numpy(np.random.default_rng(0).uniform(-1, 1, (len(probs) * n, 1))
                          .astype(np.float32))
     types, _ = quantile_types(probs.repeat_interleave(n, dim=0), z)
-    distinct = (types.view(len(images), n, -1).sum(dim=1) > 0).sum(dim=1).float().mean()
+    distinct = (types.view(len(probs), n, -1).sum(dim=1) > 0).sum(dim=1).float().mean()
     entropy = -(probs * torch.log2(probs.clamp_min(1e-12))).sum(dim=1).mean()
     return float(distinct), float(entropy)
 

@@ -27,12 +27,17 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import torch
-from bench_type_choice import planner_grasps, summary
+from bench_type_choice import (
+    image_headings,
+    placed_grasps,
+    planner_grasps,
+    summary,
+    type_diversity,
+)
 
-from graspwgan.core.grasp import GRASP_TYPES, QUAT
+from graspwgan.core.grasp import GRASP_TYPES
 from graspwgan.core.params import Params
-from graspwgan.core.rotations import quat_canonical
-from graspwgan.gan.networks import Generator, from_network_space, quantile_types
+from graspwgan.gan.networks import Generator, quantile_types
 from graspwgan.gan.sampling import load_generator
 from graspwgan.objects.datasets import load_split
 from graspwgan.objects.primitives import objects_from_table, sample_primitives
@@ -76,22 +81,13 @@ def drawn_grasps(generator: Generator, features: torch.Tensor, heading, probs: n
                  z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(N, 11) world-frame grasps and (N,) types drawn from `probs` with latents `z`."""
     types, pose = quantile_types(torch.from_numpy(probs.astype(np.float32)), torch.from_numpy(z))
-    with torch.inference_mode():
-        net = generator.decode_typed(pose, features, types)
-        grasps = from_network_space(net, generator.cfg, heading).numpy().astype(np.float64)
-    grasps[:, QUAT] = quat_canonical(grasps[:, QUAT])
-    return grasps, types.argmax(dim=1).numpy()
+    return (placed_grasps(generator, features, heading, types, pose),
+            types.argmax(dim=1).numpy())
 
 
 def diversity(probs: np.ndarray) -> tuple[float, float]:
     """Distinct types among 32 quantile draws per image, and the mean entropy (bits)."""
-    n = len(probs)
-    z = np.random.default_rng(0).uniform(-1, 1, (n * 32, 1)).astype(np.float32)
-    types, _ = quantile_types(torch.from_numpy(np.repeat(probs, 32, 0).astype(np.float32)),
-                              torch.from_numpy(z))
-    distinct = float((types.view(n, 32, -1).sum(dim=1) > 0).sum(dim=1).float().mean())
-    entropy = float(-(probs * np.log2(np.clip(probs, 1e-12, 1.0))).sum(axis=1).mean())
-    return distinct, entropy
+    return type_diversity(torch.from_numpy(probs.astype(np.float32)), 32)
 
 
 def run(params: Path, model: Path, which: str, seeds: list[int], ways: list[str]) -> None:
@@ -109,8 +105,7 @@ def run(params: Path, model: Path, which: str, seeds: list[int], ways: list[str]
     with torch.inference_mode():
         features = generator.encode(depth)
         head = generator.type_probs(features).numpy().astype(np.float64)
-    heading = (None if generator.frame.kind == "world"
-               else torch.from_numpy(generator.frame.headings(depth.numpy())))
+    heading = image_headings(generator, depth)
     base = evaluate_trials(objects, planner_grasps(objects, yaws, p.planner), yaws,
                            p.simulation, p.hand).assign(method="baseline", object_id=ids)
     parsed = {w: parse_way(w) for w in ways}
