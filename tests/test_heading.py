@@ -117,6 +117,28 @@ def test_rendered_test_primitives_headings_are_the_per_image_qhull_ones(
     assert sum(ordered) > 0
 
 
+def test_boxes_whose_ties_all_have_one_smallest_rectangle_get_their_headings(
+        camera: CameraConfig) -> None:
+    """The first 120 default test primitives are boxes: some tie (`_tied_angles`), but none
+    has two rectangles exactly as small, so no image goes to Qhull's order. Their headings
+    are the per-image Qhull ones (this batch once failed on the empty Qhull call)."""
+    from conftest import PARAMS
+
+    from graspwgan.core.config import load_section
+    from graspwgan.core.params import PrimitivesConfig
+    from graspwgan.objects.primitives import objects_from_table, sample_primitives
+    from graspwgan.scene.depth import object_yaws, render_at_yaws
+
+    table = sample_primitives(load_section(PARAMS, "prep_primitives", PrimitivesConfig))
+    objects = objects_from_table(table[table["split"] == "test"])[:120]
+    assert {o.shape for o in objects} == {"box"}
+    images = render_at_yaws(objects, object_yaws(len(objects), 0), camera)
+    expected = np.array([_qhull_heading(d, camera, 0.004) for d in images], dtype=np.float32)
+    assert np.array_equal(footprint_headings(images, camera, 0.004), expected)
+    points, kept = object_points(images[:0], camera, 0.004)
+    assert points.shape == (0, camera.width * camera.height, 3) and kept.shape == points.shape[:2]
+
+
 def test_box_heading_turns_with_the_box_whichever_side_is_longer(camera: CameraConfig) -> None:
     wide = dataclasses.replace(BOX, size=(0.05, 0.09, 0.08))
     heading = footprint_heading(render_depth(wide, camera, 0.7), camera, 0.004)

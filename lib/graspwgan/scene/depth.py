@@ -52,7 +52,8 @@ def object_points(depth_images: np.ndarray, cam: CameraConfig,
                   table_margin: float) -> tuple[np.ndarray, np.ndarray]:
     """Back-projected world points (B, H*W, 3) of images (B, H, W) or (B, H*W), and the mask
     (B, H*W) of those on the object: hits short of `far` and above `table_margin`."""
-    depth = np.asarray(depth_images, dtype=np.float64).reshape(len(depth_images), -1)
+    depth = np.asarray(depth_images, dtype=np.float64).reshape(len(depth_images),
+                                                               cam.width * cam.height)
     points = np.asarray(cam.pos) + ray_directions(cam)[None] * depth[..., None]
     return points, object_mask(depth, cam, table_margin)
 
