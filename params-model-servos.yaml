@@ -20,6 +20,7 @@ model:
 train:                 # no type-mix term then (docs/gan.md)
   primitives:
     type_mix_weight: 0
+    survival_head: false # no type head to weigh then
   ycb:
     type_mix_weight: 0
 train_success:

@@ -24,6 +24,7 @@ train:
     lr_decay: none
     ema_decay: 0.0
     init_from: ""
+    survival_head: false # no type head (model.type_from: latent) to weigh
   ycb:
     frame: world
     symmetry: none

@@ -104,6 +104,11 @@ sampling:              # how every stage that samples the generator draws a gras
                        # head's p(type | depth); [1, 1, 1, 1]: none. Chosen on validation
                        # primitives: random sample with the pushes +1.5 / +2.3 points on two
                        # training seeds, protocol 1 level (docs/gan.md, "A type prior at sampling")
+  survival_weight: 0.0  # then times each type's survival head P(survives the pushes | depth)
+                       # ** this, renormalised (0: none; a generator without the head, as YCB's,
+                       # ignores it). 1: with the pushes +1.5 / +0.7 points on two training seeds,
+                       # but coverage -5 points and the pooled AUC 0.70 / 0.68: a trade, not
+                       # adopted (docs/gan.md, "A survival head")
 
 # The baselines' settings, shared by the stages that plan, fit or sample grasps.
 planner:               # hand-engineered planner (graspwgan.baselines.planner); palm-frame offsets in m
@@ -344,6 +349,9 @@ train:                 # stage train@<dataset> (graspwgan.gan.trainer): conditio
     type_labels: all   # ... and those whose types the type term teaches: all | pushes (those
                        # that also survived the pushes: label_primitives' `pushes`; docs/gan.md,
                        # "Which labels teach the pose, which the type")
+    survival_head: true  # after training: each type's P(a held grasp survives the pushes | depth),
+                       # a linear head on the generator's frozen features taught by the labels'
+                       # `pushes` (8 s; used by sampling.survival_weight > 0; docs/gan.md)
     seed: 0
     device: auto       # auto | cpu | cuda (auto = cuda when available)
     checkpoint_every: 1  # epochs between checkpoints (models/<dataset>/checkpoint.pt)
@@ -370,6 +378,7 @@ train:                 # stage train@<dataset> (graspwgan.gan.trainer): conditio
     samples_per_image: 8
     pose_labels: all   # YCB labels carry no pushes outcome (sample_ycb runs protocol 1 alone)
     type_labels: all
+    survival_head: false  # nothing to learn it from (and init_from's head is not carried over)
     seed: 0
     device: auto
     checkpoint_every: 20

@@ -1,20 +1,22 @@
 """Which type prior at sampling? Screened without retraining, on validation primitives.
 
 `sampling.type_weights` lays a prior over the four grasp types on the type head's tempered
-p(type | depth) (docs/gan.md, "A type prior at sampling"). This draws, for each way given, one
-grasp per object and latent seed from the committed generator: the type by z_1's quantile under
-p(type | depth) ** (1 / T) * w, renormalised, the pose from the same latent (as sampling does),
-and simulates it under both protocols, paired per object with the Baseline (the planner's top
-grasp on the true shape; an object's draws one cluster). Each way is `T:w0,w1,w2,w3`. It also
-prints the distinct types among 32 draws per object and the type entropy, the diversity a way
-keeps.
+p(type | depth) (docs/gan.md, "A type prior at sampling"), and `sampling.survival_weight`
+each type's survival head estimate P(survives the pushes | depth) ("A survival head"). This
+draws, for each way given, one grasp per object and latent seed from the committed generator:
+the type by z_1's quantile under p(type | depth) ** (1 / T) * w * survival ** s, renormalised,
+the pose from the same latent (as sampling does), and simulates it under both protocols,
+paired per object with the Baseline (the planner's top grasp on the true shape; an object's
+draws one cluster). Each way is `T:w0,w1,w2,w3` or `T:w0,w1,w2,w3:s` (s > 0 needs a generator
+with a survival head). It also prints the distinct types among 32 draws per object and the
+type entropy, the diversity a way keeps.
 
 The objects are `--objects validation` (the default: 600 primitives drawn like the test split
 from another seed, at their own seeded yaws, so that choosing a prior does not choose it on the
 objects that measure it) or `test` (the stage's 600 test objects, yaws and images).
 
     python benchmarks/bench_type_prior.py [--objects validation|test] [--seeds 0 1] \\
-        [--ways 0.5:1,1,1,1 0.5:0.1,0.3,0.2,0.5 ...]
+        [--ways 0.5:1,1,1,1 0.5:0.1,0.3,0.2,0.5 0.5:0.1,0.3,0.2,0.5:1 ...]
 """
 
 from __future__ import annotations
@@ -46,17 +48,25 @@ from graspwgan.sim.engine import evaluate_trials
 
 VALIDATION_SEED_OFFSET = 7919  # prep_primitives.seed + this draws the validation objects
 VALIDATION_YAW_SEED = 4242
-DEFAULT_WAYS = ["0.5:1,1,1,1", "0.5:0.1,0.3,0.2,0.5", "0.5:0.01,0.09,0.04,0.25",
-                "1:1,1,1,1", "1:0.1,0.3,0.2,0.5"]
+DEFAULT_WAYS = ["0.5:0.1,0.3,0.2,0.5:1", "0.5:1,1,1,1:1", "0.5:0.1,0.3,0.2,0.5:0.5",
+                "0.5:1,1,1,1:0.5", "0.5:1,1,1,1:2"]  # the survival head's screen (docs/gan.md)
+Way = tuple[float, np.ndarray, float]  # temperature, type weights, survival weight
 
 
-def parse_way(text: str) -> tuple[float, np.ndarray]:
-    """`T:w0,w1,w2,w3` as the temperature and the four weights."""
-    t, _, w = text.partition(":")
+def parse_way(text: str) -> Way:
+    """`T:w0,w1,w2,w3[:s]` as the temperature, the four weights and the survival weight."""
+    bad = SystemExit(f"{text!r}: want T:w0,w1,w2,w3[:s] with T > 0, every weight > 0 and "
+                     "s >= 0")
+    parts = text.split(":")
+    if len(parts) == 2:
+        parts.append("0")
+    if len(parts) != 3:
+        raise bad
+    t, w, s = parts
     weights = np.array([float(v) for v in w.split(",")])
-    if len(weights) != len(GRASP_TYPES) or (weights <= 0).any() or float(t) <= 0:
-        raise SystemExit(f"{text!r}: want T:w0,w1,w2,w3 with T > 0 and every weight > 0")
-    return float(t), weights
+    if len(weights) != len(GRASP_TYPES) or (weights <= 0).any() or float(t) <= 0 or float(s) < 0:
+        raise bad
+    return float(t), weights, float(s)
 
 
 def objects_and_yaws(p: Params, which: str) -> tuple[list, np.ndarray]:
@@ -71,9 +81,15 @@ def objects_and_yaws(p: Params, which: str) -> tuple[list, np.ndarray]:
     return objects, object_yaws(len(objects), VALIDATION_YAW_SEED)
 
 
-def way_probs(head: np.ndarray, temperature: float, weights: np.ndarray) -> np.ndarray:
+def way_probs(head: np.ndarray, survival: np.ndarray | None, way: Way) -> np.ndarray:
     """(N, 4) the tempered and weighted type distribution of each image."""
+    temperature, weights, power = way
     scaled = head ** (1.0 / temperature) * weights
+    if power:
+        if survival is None:
+            raise SystemExit("a way with a survival weight needs a generator with a survival "
+                             "head (train.<dataset>.survival_head)")
+        scaled = scaled * survival ** power
     return scaled / scaled.sum(axis=1, keepdims=True)
 
 
@@ -105,6 +121,8 @@ def run(params: Path, model: Path, which: str, seeds: list[int], ways: list[str]
     with torch.inference_mode():
         features = generator.encode(depth)
         head = generator.type_probs(features).numpy().astype(np.float64)
+        survival = (None if generator.survival_head is None
+                    else generator.survival(features).numpy().astype(np.float64))
     heading = image_headings(generator, depth)
     base = evaluate_trials(objects, planner_grasps(objects, yaws, p.planner), yaws,
                            p.simulation, p.hand).assign(method="baseline", object_id=ids)
@@ -113,9 +131,9 @@ def run(params: Path, model: Path, which: str, seeds: list[int], ways: list[str]
     for seed in seeds:
         z = np.random.default_rng(seed).uniform(-1, 1, (len(objects), generator.cfg.latent_dim))
         records.append(base.assign(seed=seed))
-        for way, (t, w) in parsed.items():
-            grasps, types = drawn_grasps(generator, features, heading, way_probs(head, t, w),
-                                         z.astype(np.float32))
+        for way, parts in parsed.items():
+            grasps, types = drawn_grasps(generator, features, heading,
+                                         way_probs(head, survival, parts), z.astype(np.float32))
             trials = evaluate_trials(objects, grasps, yaws, p.simulation, p.hand, progress=False)
             records.append(trials.assign(method=way, object_id=ids, seed=seed))
             counts[way] += np.bincount(types, minlength=len(GRASP_TYPES))
@@ -123,8 +141,8 @@ def run(params: Path, model: Path, which: str, seeds: list[int], ways: list[str]
     print(f"{which}: {len(objects)} objects x {len(seeds)} latent draws; Baseline success "
           f"{100 * base['success'].mean():.1f} %, with the pushes "
           f"{100 * base['disturb_success'].mean():.1f} %")
-    for way, (t, w) in parsed.items():
-        distinct, entropy = diversity(way_probs(head, t, w))
+    for way, parts in parsed.items():
+        distinct, entropy = diversity(way_probs(head, survival, parts))
         print(f"{summary(table, way, counts[way])}; {distinct:.2f} distinct types among 32 "
               f"draws, entropy {entropy:.2f} bits")
     print(f"{len(table)} trials in {time.perf_counter() - start:.0f} s")
@@ -137,7 +155,8 @@ def main() -> None:
     parser.add_argument("--objects", choices=["validation", "test"], default="validation")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1],
                         help="one latent draw per object for each")
-    parser.add_argument("--ways", nargs="+", default=DEFAULT_WAYS, help="T:w0,w1,w2,w3 each")
+    parser.add_argument("--ways", nargs="+", default=DEFAULT_WAYS,
+                        help="T:w0,w1,w2,w3[:s] each")
     args = parser.parse_args()
     run(args.params, args.model, args.objects, args.seeds, args.ways)
 

@@ -56,7 +56,8 @@ TRAIN = TrainConfig(epochs=1, batch_size=32, lr=1e-4, beta1=0.5, beta2=0.9, n_cr
                     max_rows_in_memory=10_000, threads=2, lr_decay="none", ema_decay=0.0,
                     bn_batches=50, symmetry="none", frame="world", best_of_many_weight=0.0,
                     nearest_label_weight=0.0, type_mix_weight=0.0, samples_per_image=8,
-                    pose_labels="all", type_labels="all", init_from="")
+                    pose_labels="all", type_labels="all", survival_head=False,
+                    init_from="")
 CENTRES = np.array([[0.15, 0.0, 0.10], [-0.15, 0.05, 0.15]])
 
 
@@ -632,6 +633,8 @@ def test_cli_sample_prints_grasps(tmp_path: Path) -> None:
     for bad, words in (("1,1,1", "4 comma-separated"), ("1,1,0,1", "every weight must be > 0")):
         refused = runner.invoke(app, [*args, "--type-weights", bad])
         assert refused.exit_code == 2 and words in refused.output, refused.output
+    refused = runner.invoke(app, [*args, "--survival-weight", "-1"])
+    assert refused.exit_code == 2 and "--survival-weight" in refused.output, refused.output
 
 
 def test_params_sections_load() -> None:

@@ -231,6 +231,10 @@ def sample(
         help="Type head: then weight the four types' probabilities by these, in the order "
              "two,three,all-finger,power, as params.yaml `sampling.type_weights` (the "
              "stages' 0.1,0.3,0.2,0.5).")] = "0.1,0.3,0.2,0.5",
+    survival_weight: Annotated[float, typer.Option(
+        min=0.0, help="Survival head: then weight each type by its P(survives the pushes | "
+                      "depth) ** this, as params.yaml `sampling.survival_weight` (the stages' "
+                      "0: none; ignored by a generator without the head).")] = 0.0,
 ) -> None:
     """Print grasps sampled from a trained generator for the given depth image(s)."""
     weights = _floats(type_weights, 4, "--type-weights")
@@ -246,7 +250,8 @@ def sample(
         types_to_one_hot,
     )
 
-    generator, _ = load_generator(model, sampling=SamplingConfig(type_temperature, weights))
+    generator, _ = load_generator(model, sampling=SamplingConfig(type_temperature, weights,
+                                                                 survival_weight))
     images = load_depth_file(depth, generator.depth_range)
     grasps = sample_grasps(generator, images, n, seed=seed)
     typer.echo(format_grasps(grasps if soft else types_to_one_hot(grasps), format.value),

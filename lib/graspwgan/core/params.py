@@ -464,6 +464,9 @@ class TrainConfig:
     # `pushes`)
     pose_labels: Literal["all", "pushes"]
     type_labels: Literal["all", "pushes"]
+    # after training, fit each type's P(a held grasp survives the pushes | depth) on the
+    # generator's frozen features (graspwgan.gan.survival); needs a type head and the pushes
+    survival_head: bool
     # start from another dataset's trained networks, models/<init_from> ("": fresh weights);
     # their network config (the `model` section and the frame) must be this run's
     init_from: str
@@ -489,11 +492,15 @@ class SamplingConfig:
     type_weights, renormalised: temperature 1 is the head's own distribution, below 1 sharper
     (docs/gan.md, "A type temperature"); the weights are a prior over the four types (in
     `GRASP_TYPES` order) laid on every image's distribution, equal weights none (docs/gan.md,
-    "A type prior at sampling"). A generator without a type head ignores both."""
+    "A type prior at sampling"). Then, where the generator has a survival head
+    (`train.<dataset>.survival_head`), times each type's P(survives the pushes | depth) **
+    survival_weight (0: none; docs/gan.md, "A survival head"). A generator without a type head
+    ignores all three, one without a survival head the last."""
 
     type_temperature: float = field(default=1.0, metadata=bounded(gt=0))
     type_weights: tuple[float, ...] = field(default=(1.0, 1.0, 1.0, 1.0),
                                             metadata=bounded(gt=0, length=4))
+    survival_weight: float = field(default=0.0, metadata=bounded(ge=0))
 
 
 @dataclass(frozen=True)

@@ -41,6 +41,7 @@ from graspwgan.core.params import DEPTH_SIDE, CameraConfig, ModelConfig
 from graspwgan.gan.heading import HeadingFrame, half_turn_representative, turn_about_z
 
 MODEL_FORMAT = "graspwgan.{kind}/1"  # .format(kind="generator" | "critic")
+SURVIVAL_PREFIX = "survival_head."  # a saved generator's survival head weights, where fitted
 
 
 
@@ -190,13 +191,26 @@ def weighted(probs: torch.Tensor, weights: tuple[float, ...]) -> torch.Tensor:
     return scaled / scaled.sum(dim=1, keepdim=True)
 
 
+def survival_weighted(probs: torch.Tensor, survival: torch.Tensor, power: float
+                      ) -> torch.Tensor:
+    """probs (N, K) times each class's survival (N, K) ** power, renormalised
+    (`sampling.survival_weight`): per image, a class whose grasps survive the pushes more
+    often gains on one whose grasps fail them; power 0 returns `probs` itself."""
+    if power == 0:
+        return probs
+    scaled = probs * survival ** power
+    return scaled / scaled.sum(dim=1, keepdim=True)
+
+
 class Generator(nn.Module):
     """(z, depth) → grasp in network space; `encode` once per image, `decode` per latent.
 
     `frame` reads each image's heading (the camera is needed for the footprint frame);
     sampling turns the decoded grasps by it (graspwgan.gan.sampling). With a type head
     (`cfg.type_from == "head"`), `type_probs` is p(type | depth) and `decode_typed` places a
-    grasp of given types; training uses the two apart (graspwgan.gan.trainer).
+    grasp of given types; training uses the two apart (graspwgan.gan.trainer). A survival
+    head, fitted after training where the labels carry the pushes' outcome
+    (graspwgan.gan.survival), gives `survival`: each type's P(survives the pushes | depth).
     """
 
     def __init__(self, cfg: ModelConfig, depth_range: DepthRange,
@@ -212,8 +226,10 @@ class Generator(nn.Module):
         self.body = _mlp(sizes, cfg.leaky_slope, batch_norm=True)
         self.out = nn.Linear(sizes[-1], GRASP_DIM - n_types if typed else GRASP_DIM)
         self.type_head = nn.Linear(cfg.depth_features, n_types) if typed else None
+        self.survival_head: nn.Linear | None = None  # graspwgan.gan.survival fits it
         self.type_temperature = 1.0  # sampling's sharpening of p(type | depth): not trained
         self.type_weights = (1.0,) * n_types  # sampling's prior over the types: not trained
+        self.survival_weight = 0.0  # sampling's power of the survival head: not trained
 
     def encode(self, depth: torch.Tensor) -> torch.Tensor:
         return self.encoder(depth)
@@ -224,11 +240,22 @@ class Generator(nn.Module):
             raise ConfigError("this generator has no type head (model.type_from: latent)")
         return torch.softmax(self.type_head(features), dim=1)
 
+    def survival(self, features: torch.Tensor) -> torch.Tensor:
+        """(N, 4) each type's P(a held grasp of it survives the pushes | depth)."""
+        if self.survival_head is None:
+            raise ConfigError("this generator has no survival head (its labels carried no "
+                              "pushes outcome, or train.<dataset>.survival_head was false)")
+        return torch.sigmoid(self.survival_head(features))
+
     def sampling_probs(self, features: torch.Tensor) -> torch.Tensor:
-        """The distribution sampling draws types from: `tempered` at `type_temperature`, then
-        `weighted` by `type_weights`."""
-        return weighted(tempered(self.type_probs(features), self.type_temperature),
-                        self.type_weights)
+        """The distribution sampling draws types from: `tempered` at `type_temperature`,
+        `weighted` by `type_weights`, then `survival_weighted` at `survival_weight` where the
+        generator has a survival head."""
+        probs = weighted(tempered(self.type_probs(features), self.type_temperature),
+                         self.type_weights)
+        if self.survival_head is None:
+            return probs
+        return survival_weighted(probs, self.survival(features), self.survival_weight)
 
     def decode(self, z: torch.Tensor, features: torch.Tensor) -> torch.Tensor:
         if self.type_head is None:

@@ -24,6 +24,7 @@ from graspwgan.gan.inference import inference_form
 from graspwgan.gan.latents import pool_size, steady_latents
 from graspwgan.gan.networks import (
     MODEL_FORMAT,
+    SURVIVAL_PREFIX,
     Critic,
     DepthRange,
     Generator,
@@ -58,11 +59,14 @@ def load_generator(model_dir: str | Path, inference: bool = True,
                              "run); retrain")
     model_cfg, depth_range, camera = configs_from_dict(payload["config"])
     generator = Generator(model_cfg, depth_range, camera)
+    if any(k.startswith(SURVIVAL_PREFIX) for k in payload["state_dict"]):
+        generator.survival_head = torch.nn.Linear(model_cfg.depth_features, len(GRASP_TYPES))
     generator.load_state_dict(payload["state_dict"])
     generator.eval()
     sampling = sampling or SamplingConfig()
     generator.type_temperature = sampling.type_temperature
     generator.type_weights = tuple(float(w) for w in sampling.type_weights)
+    generator.survival_weight = sampling.survival_weight
     return (inference_form(generator) if inference else generator), payload["config"]
 
 

@@ -25,7 +25,8 @@ label's grasp type under the mean type of its image's samples, so a type labelle
 of another is not dropped (docs/gan.md). With none of them, this is the paper's recipe.
 `pose_labels` and `type_labels` choose which labels teach the pose (critic, adversarial and
 distance terms) and which the type: all of them, or those that also survived the pushes
-(`RowWeights`).
+(`RowWeights`). `survival_head` fits, after training, each type's P(survives the pushes |
+depth) on the exported generator's frozen features (graspwgan.gan.survival).
 
 `init_from` starts a run from another dataset's trained generator and critic (the YCB
 generator from the primitives one: docs/ycb.md); the optimisers start afresh.
@@ -66,17 +67,20 @@ from graspwgan.core.threads import torch_threads
 from graspwgan.gan.batches import Batch, ShardDataset
 from graspwgan.gan.networks import (
     MODEL_FORMAT,
+    SURVIVAL_PREFIX,
     Critic,
     DepthRange,
     Generator,
     network_config,
     to_network_space,
 )
+from graspwgan.gan.survival import check_survival_data, fit_survival_head
 
 CHECKPOINT_FORMAT = "graspwgan.checkpoint/2"
 # Train settings that may change between an interrupted run and its resumption (`epochs` only
 # without lr decay: the linear schedule's slope depends on it).
-RESUMABLE_CHANGES = ("epochs", "checkpoint_every", "device")
+# `survival_head` is fitted after training, on the exported generator.
+RESUMABLE_CHANGES = ("epochs", "checkpoint_every", "device", "survival_head")
 BN_EPOCH = 2**31 - 1  # data order of the BN re-estimate: a pseudo-epoch no run reaches
 
 
@@ -191,13 +195,20 @@ def load_init(state: TrainState, init_dir: Path, depth_range: DepthRange,
             raise ConfigError(f"train.init_from: {path} was trained with another network "
                               f"(differs in {', '.join(differs)}); model.frame is set by "
                               "train.<dataset>.frame")
-        module.load_state_dict(payload["state_dict"])
+        module.load_state_dict(trained_weights(payload["state_dict"]))
         try:
             check_finite_weights(module, f"train.init_from {path}")
         except TrainingDivergedError as exc:
             raise InputFileError(f"{exc.args[0].split(';')[0]}: not a usable start") from None
     if state.ema is not None:
         state.ema.load_state_dict(state.generator.state_dict())
+
+
+def trained_weights(state_dict: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+    """A saved network's weights without its survival head: fitted on its frozen features
+    after training (graspwgan.gan.survival), it is not a start for another training, whose
+    features move, and it changes nothing that training does."""
+    return {k: v for k, v in state_dict.items() if not k.startswith(SURVIVAL_PREFIX)}
 
 
 def init_fingerprint(init_dir: Path | None) -> str:
@@ -208,7 +219,8 @@ def init_fingerprint(init_dir: Path | None) -> str:
         return ""
     digest = hashlib.sha256()
     for kind in ("generator", "critic"):
-        weights = read_torch(init_dir / f"{kind}.pt", f"train.init_from {kind}")["state_dict"]
+        weights = trained_weights(read_torch(init_dir / f"{kind}.pt",
+                                             f"train.init_from {kind}")["state_dict"])
         for name in sorted(weights):
             digest.update(name.encode())
             digest.update(weights[name].contiguous().numpy().tobytes())
@@ -663,6 +675,7 @@ def _train(data: ShardDataset, model_cfg: ModelConfig, train_cfg: TrainConfig,
         raise ValueError(f"train.frame is {train_cfg.frame!r} but the training data reads "
                          f"headings with {data.frame}: pass ShardDataset(frame=...) the same")
     check_label_choice(data, train_cfg)
+    check_survival_data(data, train_cfg, model_cfg)
     init_dir = None if init_dir is None else Path(init_dir)
     if init_dir is not None:
         load_init(state, init_dir, depth_range, camera)
@@ -685,6 +698,8 @@ def _train(data: ShardDataset, model_cfg: ModelConfig, train_cfg: TrainConfig,
             on_epoch(state.epoch, metrics)
     metrics_log.end()
     generator = exported_generator(state, data, train_cfg, device)
+    if train_cfg.survival_head:
+        fit_survival_head(generator, data)
     check_finite_weights(generator, f"the exported generator after epoch {state.epoch}")
     save_model(generator, "generator", out_dir / "generator.pt", state.epoch)
     save_model(state.critic, "critic", out_dir / "critic.pt", state.epoch)
