@@ -250,10 +250,10 @@ class Generator(nn.Module):
     def sampling_probs(self, features: torch.Tensor) -> torch.Tensor:
         """The distribution sampling draws types from: `tempered` at `type_temperature`,
         `weighted` by `type_weights`, then `survival_weighted` at `survival_weight` where the
-        generator has a survival head."""
+        generator has a survival head and the weight is not 0."""
         probs = weighted(tempered(self.type_probs(features), self.type_temperature),
                          self.type_weights)
-        if self.survival_head is None:
+        if self.survival_head is None or self.survival_weight == 0:
             return probs
         return survival_weighted(probs, self.survival(features), self.survival_weight)
 
