@@ -94,21 +94,23 @@ model:                 # generator and critic (graspwgan.gan.networks), after th
   position_half_extent: [0.15, 0.15, 0.15]  # m; generator position = tanh(.) in these units
 
 sampling:              # how every stage that samples the generator draws a grasp's type
-  type_temperature: 0.5  # type head: z_1's quantile under p(type | depth) ** (1 / this),
-                       # renormalised; 1: the head's own distribution, < 1: sharper. 0.5:
-                       # random sample +2.2 to +3.0 points under both protocols, types among
-                       # 32 samples 2.8-2.9 where the reference has >= 2 (docs/gan.md, "A type
-                       # temperature"); ignored by a latent type
+  type_temperature: 0.7  # type head: z_1's quantile under p(type | depth) ** (1 / this),
+                       # renormalised; 1: the head's own distribution, < 1: sharper. 0.7 with
+                       # the survival head below keeps more types than 0.5 without it (2.6-2.8
+                       # among 32 on validation against 2.5; docs/gan.md, "The survival head
+                       # at T = 0.7"); ignored by a latent type
   type_weights: [0.1, 0.3, 0.2, 0.5]  # then each type's probability times this (two-, three-,
                        # all-finger, power), renormalised: the planner's type_prior laid on the
                        # head's p(type | depth); [1, 1, 1, 1]: none. Chosen on validation
                        # primitives: random sample with the pushes +1.5 / +2.3 points on two
                        # training seeds, protocol 1 level (docs/gan.md, "A type prior at sampling")
-  survival_weight: 0.0  # then times each type's survival head P(survives the pushes | depth)
+  survival_weight: 1.0  # then times each type's survival head P(survives the pushes | depth)
                        # ** this, renormalised (0: none; a generator without the head, as YCB's,
-                       # ignores it). 1: with the pushes +1.5 / +0.7 points on two training seeds,
-                       # but coverage -5 points and the pooled AUC 0.70 / 0.68: a trade, not
-                       # adopted (docs/gan.md, "A survival head")
+                       # ignores it). With T = 0.7, chosen on validation; against T = 0.5
+                       # without it: random sample with the pushes +2.2 / +0.8 points on two
+                       # training seeds and +2.7 on 3,000 fresh objects, protocol 1 -1.2 / -0.5,
+                       # pooled AUC 0.727 / 0.699 (docs/gan.md, "The survival head at T = 0.7").
+                       # type_temperature 0.5 and survival_weight 0 give the run before
 
 # The baselines' settings, shared by the stages that plan, fit or sample grasps.
 planner:               # hand-engineered planner (graspwgan.baselines.planner); palm-frame offsets in m

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import json
 from pathlib import Path
 
@@ -15,12 +16,12 @@ import yaml
 from conftest import PARAMS, REPO
 from typer.testing import CliRunner
 
-from graspwgan.cli import app
+from graspwgan.cli import app, sample
 from graspwgan.core.atomic import output_set
 from graspwgan.core.config import load_section
 from graspwgan.core.errors import ConfigError
 from graspwgan.core.grasp import make_grasp, validation_error
-from graspwgan.core.params import ModelConfig, SamplingConfig, TrainConfig
+from graspwgan.core.params import ModelConfig, Params, SamplingConfig, TrainConfig
 from graspwgan.core.rotations import quat_about_z
 from graspwgan.data.shards import ShardRows, write_shards
 from graspwgan.gan.batches import ShardDataError, ShardDataset
@@ -637,6 +638,15 @@ def test_cli_sample_prints_grasps(tmp_path: Path) -> None:
     assert refused.exit_code == 2 and "--survival-weight" in refused.output, refused.output
 
 
+
+def test_cli_sample_draws_types_as_the_stages_do() -> None:
+    """`graspwgan sample` is the user's way to the generator: its type-draw options default to
+    params.yaml's `sampling`, so a user gets the grasps the stages measured."""
+    defaults = {name: p.default for name, p in inspect.signature(sample).parameters.items()}
+    cfg = Params.load(PARAMS).sampling
+    assert defaults["type_temperature"] == cfg.type_temperature
+    assert tuple(float(w) for w in defaults["type_weights"].split(",")) == cfg.type_weights
+    assert defaults["survival_weight"] == cfg.survival_weight
 def test_params_sections_load() -> None:
     assert load_section(PARAMS, "model", ModelConfig).latent_dim >= 1
     for dataset in ("primitives", "ycb"):

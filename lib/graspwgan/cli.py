@@ -226,7 +226,7 @@ def sample(
         = False,
     type_temperature: Annotated[float, typer.Option(
         min=0.01, help="Type head: draw types from p(type | depth) ** (1 / T), as "
-                       "params.yaml `sampling.type_temperature` (the stages' 0.5).")] = 0.5,
+                       "params.yaml `sampling.type_temperature` (the stages' 0.7).")] = 0.7,
     type_weights: Annotated[str, typer.Option(
         help="Type head: then weight the four types' probabilities by these, in the order "
              "two,three,all-finger,power, as params.yaml `sampling.type_weights` (the "
@@ -234,7 +234,7 @@ def sample(
     survival_weight: Annotated[float, typer.Option(
         min=0.0, help="Survival head: then weight each type by its P(survives the pushes | "
                       "depth) ** this, as params.yaml `sampling.survival_weight` (the stages' "
-                      "0: none; ignored by a generator without the head).")] = 0.0,
+                      "1; 0: none; ignored by a generator without the head).")] = 1.0,
 ) -> None:
     """Print grasps sampled from a trained generator for the given depth image(s)."""
     weights = _floats(type_weights, 4, "--type-weights")

@@ -1,0 +1,199 @@
+"""How much can the type draw buy? Every grasp type simulated at every latent, then any draw.
+
+The type draw (`sampling.type_temperature`, `type_weights`, `survival_weight`) only moves
+probability between the four grasp types; given the type, the pose latent is U[-1,1]^dim
+whatever the draw (graspwgan.gan.networks.quantile_types). So one table answers every draw at
+once: for each object and latent seed this places the grasp of each type with the same pose
+latent, simulates all four under both protocols, and averages each type's outcomes over the
+seeds, s(type, object). A draw's expected success on an object is then sum_t p(t) s(t, object),
+paired per object against the Baseline (the planner's top grasp on the true shape) with the
+per-object differences' 95% interval, no further trials needed. The rules:
+
+- `params`: the params' own draw (`sampling`: temperature, type weights, survival weight);
+- `T:w0,w1,w2,w3[:s]`: p(type | depth) ** (1 / T) * w * survival ** s, renormalised, as in
+  bench_type_prior (s > 0 needs a generator with a survival head);
+- `gate:tau`: the params' draw with every type whose survival head is below tau dropped, on
+  the images where at least one type reaches tau (elsewhere the draw itself);
+- `best`: the type of the highest s(type, object) under the pushes, ties to protocol 1: what
+  no draw could beat, and optimistic, being chosen on the trials it is scored on;
+- `best-held-out`: the same type chosen on half the latent draws and scored on the other half
+  (both ways round, averaged): a fairer ceiling of what a draw could reach.
+
+Each line also gives the distinct types among 32 draws per object and the type entropy (the
+diversity the rule keeps). The objects are the validation primitives (default) or the test
+split, as in bench_type_prior. Needs a generator with a type head, and one with a survival head
+for the ways with s > 0 and `gate`. `--save` keeps the table, and `--load` scores more rules
+on a kept one without simulating again (the same params, model and objects):
+
+    python benchmarks/bench_type_table.py [--objects validation|test] [--seeds 0 1 2 3] \\
+        [--rules params 0.5:0.1,0.3,0.2,0.5:1 gate:0.5 best] [--model models/primitives] \\
+        [--save table.npz | --load table.npz]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from bench_type_choice import image_headings, placed_grasps, planner_grasps, type_diversity
+from bench_type_prior import objects_and_yaws, parse_way, way_probs
+
+from graspwgan.core.grasp import GRASP_TYPES
+from graspwgan.core.params import Params
+from graspwgan.gan.sampling import load_generator
+from graspwgan.scene.depth import render_at_yaws
+from graspwgan.sim.engine import evaluate_trials
+
+PROTOCOLS = ("success", "disturb_success")
+DEFAULT_RULES = ["params", "0.5:0.1,0.3,0.2,0.5", "0.5:0.1,0.3,0.2,0.5:1", "0.7:0.1,0.3,0.2,0.5:1",
+                 "1:0.1,0.3,0.2,0.5:1", "gate:0.3", "best", "best-held-out"]
+
+
+def type_table(generator, objects: list, yaws: np.ndarray, images: np.ndarray,
+               seeds: list[int], p: Params) -> np.ndarray:
+    """(seeds, objects, 4 types, 2 protocols) each type's outcome at each latent seed."""
+    depth = torch.from_numpy(images.reshape(len(images), -1).astype(np.float32))
+    with torch.inference_mode():
+        features = generator.encode(depth)
+    heading = image_headings(generator, depth)
+    n, k = len(objects), len(GRASP_TYPES)
+    total = np.zeros((len(seeds), n, k, len(PROTOCOLS)))
+    for i, seed in enumerate(seeds):
+        z = np.random.default_rng(seed).uniform(-1, 1, (n, generator.cfg.latent_dim))
+        pose_z = torch.from_numpy(z.astype(np.float32))
+        for t in range(k):
+            types = torch.eye(k)[np.full(n, t)]
+            grasps = placed_grasps(generator, features, heading, types, pose_z)
+            trials = evaluate_trials(objects, grasps, yaws, p.simulation, p.hand,
+                                     progress=False)
+            total[i, :, t] = trials[list(PROTOCOLS)].to_numpy(dtype=float)
+    return total
+
+
+def head_outputs(generator, images: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+    """(N, 4) p(type | depth), and (N, 4) the survival head (None without one)."""
+    depth = torch.from_numpy(images.reshape(len(images), -1).astype(np.float32))
+    with torch.inference_mode():
+        features = generator.encode(depth)
+        head = generator.type_probs(features).numpy().astype(np.float64)
+        survival = None if generator.survival_head is None else generator.survival(features)
+    return head, None if survival is None else survival.numpy().astype(np.float64)
+
+
+def params_way(p: Params) -> str:
+    """The params' own draw as a `T:w0,w1,w2,w3:s` way."""
+    s = p.sampling
+    return f"{s.type_temperature}:{','.join(str(w) for w in s.type_weights)}:{s.survival_weight}"
+
+
+def best_types(table: np.ndarray, head: np.ndarray) -> np.ndarray:
+    """(N, 4) one-hot: each object's type of the highest mean success over `table`'s draws
+    (seeds, N, 4, 2) with the pushes, then protocol 1, then the head's probability."""
+    mean = table.mean(axis=0)
+    score = mean[:, :, 1] + 1e-3 * mean[:, :, 0] + 1e-6 * head
+    return np.eye(head.shape[1])[score.argmax(axis=1)]
+
+
+def held_out_best(table: np.ndarray, head: np.ndarray) -> np.ndarray:
+    """(N, 2) the expected success of the best type chosen on the even draws and scored on the
+    odd ones, and the other way round, averaged."""
+    halves = table[0::2], table[1::2]
+    scores = [(best_types(a, head)[:, :, None] * b.mean(axis=0)).sum(axis=1)
+              for a, b in (halves, halves[::-1])]
+    return (scores[0] + scores[1]) / 2
+
+
+def rule_probs(rule: str, p: Params, head: np.ndarray, survival: np.ndarray | None,
+               table: np.ndarray) -> np.ndarray:
+    """(N, 4) the type distribution `rule` draws from (module docstring)."""
+    if rule == "best":
+        return best_types(table, head)
+    if rule == "params":
+        return way_probs(head, survival, parse_way(params_way(p)))
+    if rule.startswith("gate:"):
+        if survival is None:
+            raise SystemExit(f"{rule}: needs a generator with a survival head")
+        probs = way_probs(head, survival, parse_way(params_way(p)))
+        keep = survival >= float(rule.removeprefix("gate:"))
+        scaled = np.where(keep.any(axis=1, keepdims=True), probs * keep, probs)
+        return scaled / scaled.sum(axis=1, keepdims=True)
+    return way_probs(head, survival, parse_way(rule))
+
+
+def paired(expected: np.ndarray, base: np.ndarray) -> tuple[float, float, float]:
+    """Mean per-object difference and its 95% interval (normal), in points."""
+    d = expected - base
+    half = 1.96 * d.std(ddof=1) / np.sqrt(len(d))
+    return 100 * d.mean(), 100 * (d.mean() - half), 100 * (d.mean() + half)
+
+
+def report(rule: str, q: np.ndarray, table: np.ndarray, base: np.ndarray,
+           expected: np.ndarray | None = None) -> str:
+    """One line: the rule's type shares, expected success (N, 2) under both protocols (by
+    default q's over the draws' mean) against the Baseline, and the diversity it keeps."""
+    if expected is None:
+        expected = (q[:, :, None] * table.mean(axis=0)).sum(axis=1)
+    shares = ", ".join(f"{t} {100 * s:.0f} %" for t, s in zip(GRASP_TYPES, q.mean(axis=0),
+                                                                strict=True))
+    cells = [f"{rule}: {shares}"]
+    for j, column in enumerate(PROTOCOLS):
+        diff, low, high = paired(expected[:, j], base[:, j])
+        cells.append(f"{column} {100 * expected[:, j].mean():.1f} % ({diff:+.1f}, {low:+.1f} "
+                     f"to {high:+.1f})")
+    distinct, entropy = type_diversity(torch.from_numpy(q.astype(np.float32)), 32)
+    cells.append(f"{distinct:.2f} types among 32, {entropy:.2f} bits")
+    return "; ".join(cells)
+
+
+def run(params: Path, model: Path, which: str, seeds: list[int], rules: list[str],
+        save: Path | None, load: Path | None) -> None:
+    start = time.perf_counter()
+    p = Params.load(params)
+    generator, _ = load_generator(model)
+    if generator.type_head is None:
+        raise SystemExit(f"{model}: no type head (model.type_from: latent); no type to choose")
+    objects, yaws = objects_and_yaws(p, which)
+    images = render_at_yaws(objects, yaws, p.camera)
+    if load is not None:
+        kept = np.load(load)
+        table, base = kept["table"], kept["base"]
+    else:
+        base_trials = evaluate_trials(objects, planner_grasps(objects, yaws, p.planner), yaws,
+                                      p.simulation, p.hand)
+        base = base_trials[list(PROTOCOLS)].to_numpy(dtype=float)
+        table = type_table(generator, objects, yaws, images, seeds, p)
+    head, survival = head_outputs(generator, images)
+    if save is not None:
+        np.savez(save, table=table, base=base, head=head,
+                 survival=np.full_like(head, np.nan) if survival is None else survival)
+    print(f"{which}: {len(objects)} objects x {len(table)} latent draws x 4 types; Baseline "
+          f"{100 * base[:, 0].mean():.1f} %, with the pushes {100 * base[:, 1].mean():.1f} %")
+    for rule in rules:
+        if rule == "best-held-out":
+            print(report(rule, best_types(table, head), table, base, held_out_best(table, head)))
+        else:
+            print(report(rule, rule_probs(rule, p, head, survival, table), table, base))
+    trials = 0 if load is not None else len(objects) * (1 + 4 * len(seeds))
+    print(f"{trials} trials in {time.perf_counter() - start:.0f} s")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
+    parser.add_argument("--model", type=Path, default=Path("models/primitives"))
+    parser.add_argument("--objects", choices=["validation", "test"], default="validation")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3],
+                        help="latent draws per object; each type is placed at every one")
+    parser.add_argument("--rules", nargs="+", default=DEFAULT_RULES)
+    kept = parser.add_mutually_exclusive_group()
+    kept.add_argument("--save", type=Path, help="also write the table (.npz) here")
+    kept.add_argument("--load", type=Path, help="score the rules on this kept table instead")
+    args = parser.parse_args()
+    run(args.params, args.model, args.objects, args.seeds, args.rules, args.save, args.load)
+
+
+if __name__ == "__main__":
+    main()
