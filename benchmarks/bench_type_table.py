@@ -12,8 +12,9 @@ per-object differences' 95% interval, no further trials needed. The rules:
 - `params`: the params' own draw (`sampling`: temperature, type weights, survival weight);
 - `T:w0,w1,w2,w3[:s]`: p(type | depth) ** (1 / T) * w * survival ** s, renormalised, as in
   bench_type_prior (s > 0 needs a generator with a survival head);
-- `gate:tau`: the params' draw with every type whose survival head is below tau dropped, on
-  the images where at least one type reaches tau (elsewhere the draw itself);
+- `gate:tau[/WAY]`: the draw WAY (default: the params') with every type whose survival head
+  is below tau dropped, on the images where at least one type reaches tau (elsewhere the draw
+  itself);
 - `best`: the type of the highest s(type, object) under the pushes, ties to protocol 1: what
   no draw could beat, and optimistic, being chosen on the trials it is scored on;
 - `best-held-out`: the same type chosen on half the latent draws and scored on the other half
@@ -43,16 +44,17 @@ from bench_type_prior import objects_and_yaws, parse_way, way_probs
 
 from graspwgan.core.grasp import GRASP_TYPES
 from graspwgan.core.params import Params
+from graspwgan.gan.networks import Generator
 from graspwgan.gan.sampling import load_generator
 from graspwgan.scene.depth import render_at_yaws
 from graspwgan.sim.engine import evaluate_trials
 
 PROTOCOLS = ("success", "disturb_success")
 DEFAULT_RULES = ["params", "0.5:0.1,0.3,0.2,0.5", "0.5:0.1,0.3,0.2,0.5:1", "0.7:0.1,0.3,0.2,0.5:1",
-                 "1:0.1,0.3,0.2,0.5:1", "gate:0.3", "best", "best-held-out"]
+                 "1:0.1,0.3,0.2,0.5:1", "gate:0.3/0.5:0.1,0.3,0.2,0.5", "best", "best-held-out"]
 
 
-def type_table(generator, objects: list, yaws: np.ndarray, images: np.ndarray,
+def type_table(generator: Generator, objects: list, yaws: np.ndarray, images: np.ndarray,
                seeds: list[int], p: Params) -> np.ndarray:
     """(seeds, objects, 4 types, 2 protocols) each type's outcome at each latent seed."""
     depth = torch.from_numpy(images.reshape(len(images), -1).astype(np.float32))
@@ -73,7 +75,7 @@ def type_table(generator, objects: list, yaws: np.ndarray, images: np.ndarray,
     return total
 
 
-def head_outputs(generator, images: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+def head_outputs(generator: Generator, images: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
     """(N, 4) p(type | depth), and (N, 4) the survival head (None without one)."""
     depth = torch.from_numpy(images.reshape(len(images), -1).astype(np.float32))
     with torch.inference_mode():
@@ -116,8 +118,9 @@ def rule_probs(rule: str, p: Params, head: np.ndarray, survival: np.ndarray | No
     if rule.startswith("gate:"):
         if survival is None:
             raise SystemExit(f"{rule}: needs a generator with a survival head")
-        probs = way_probs(head, survival, parse_way(params_way(p)))
-        keep = survival >= float(rule.removeprefix("gate:"))
+        tau, _, way = rule.removeprefix("gate:").partition("/")
+        probs = way_probs(head, survival, parse_way(way or params_way(p)))
+        keep = survival >= float(tau)
         scaled = np.where(keep.any(axis=1, keepdims=True), probs * keep, probs)
         return scaled / scaled.sum(axis=1, keepdims=True)
     return way_probs(head, survival, parse_way(rule))
@@ -150,6 +153,7 @@ def report(rule: str, q: np.ndarray, table: np.ndarray, base: np.ndarray,
 
 def run(params: Path, model: Path, which: str, seeds: list[int], rules: list[str],
         save: Path | None, load: Path | None) -> None:
+    """Simulate (or load) the table, then print one line per rule (module docstring)."""
     start = time.perf_counter()
     p = Params.load(params)
     generator, _ = load_generator(model)
