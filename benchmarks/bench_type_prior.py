@@ -81,6 +81,17 @@ def objects_and_yaws(p: Params, which: str) -> tuple[list, np.ndarray]:
     return objects, object_yaws(len(objects), VALIDATION_YAW_SEED)
 
 
+def type_outputs(generator: Generator, features: torch.Tensor
+                 ) -> tuple[np.ndarray, np.ndarray | None]:
+    """(N, 4) p(type | depth) of encoded images, and (N, 4) the survival head (None without
+    one), as float64 for the ways' arithmetic."""
+    with torch.inference_mode():
+        head = generator.type_probs(features).numpy().astype(np.float64)
+        survival = (None if generator.survival_head is None
+                    else generator.survival(features).numpy().astype(np.float64))
+    return head, survival
+
+
 def way_probs(head: np.ndarray, survival: np.ndarray | None, way: Way) -> np.ndarray:
     """(N, 4) the tempered and weighted type distribution of each image."""
     temperature, weights, power = way
@@ -120,9 +131,7 @@ def run(params: Path, model: Path, which: str, seeds: list[int], ways: list[str]
     depth = torch.from_numpy(images.reshape(len(images), -1).astype(np.float32))
     with torch.inference_mode():
         features = generator.encode(depth)
-        head = generator.type_probs(features).numpy().astype(np.float64)
-        survival = (None if generator.survival_head is None
-                    else generator.survival(features).numpy().astype(np.float64))
+    head, survival = type_outputs(generator, features)
     heading = image_headings(generator, depth)
     base = evaluate_trials(objects, planner_grasps(objects, yaws, p.planner), yaws,
                            p.simulation, p.hand).assign(method="baseline", object_id=ids)
@@ -148,11 +157,16 @@ def run(params: Path, model: Path, which: str, seeds: list[int], ways: list[str]
     print(f"{len(table)} trials in {time.perf_counter() - start:.0f} s")
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def common_arguments(parser: argparse.ArgumentParser) -> None:
+    """The params, the generator and the objects, as every type-draw screen takes them."""
     parser.add_argument("--params", type=Path, default=Path("params.yaml"))
     parser.add_argument("--model", type=Path, default=Path("models/primitives"))
     parser.add_argument("--objects", choices=["validation", "test"], default="validation")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    common_arguments(parser)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1],
                         help="one latent draw per object for each")
     parser.add_argument("--ways", nargs="+", default=DEFAULT_WAYS,

@@ -38,14 +38,23 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import torch
 from bench_type_choice import image_headings, placed_grasps, planner_grasps, type_diversity
-from bench_type_prior import objects_and_yaws, parse_way, way_probs
+from bench_type_prior import (
+    Way,
+    common_arguments,
+    objects_and_yaws,
+    parse_way,
+    type_outputs,
+    way_probs,
+)
 
 from graspwgan.core.grasp import GRASP_TYPES
 from graspwgan.core.params import Params
 from graspwgan.gan.networks import Generator
 from graspwgan.gan.sampling import load_generator
+from graspwgan.reports.tables import paired_difference
 from graspwgan.scene.depth import render_at_yaws
 from graspwgan.sim.engine import evaluate_trials
 
@@ -80,15 +89,13 @@ def head_outputs(generator: Generator, images: np.ndarray) -> tuple[np.ndarray, 
     depth = torch.from_numpy(images.reshape(len(images), -1).astype(np.float32))
     with torch.inference_mode():
         features = generator.encode(depth)
-        head = generator.type_probs(features).numpy().astype(np.float64)
-        survival = None if generator.survival_head is None else generator.survival(features)
-    return head, None if survival is None else survival.numpy().astype(np.float64)
+    return type_outputs(generator, features)
 
 
-def params_way(p: Params) -> str:
-    """The params' own draw as a `T:w0,w1,w2,w3:s` way."""
+def params_way(p: Params) -> Way:
+    """The params' own draw (`sampling`) as a way."""
     s = p.sampling
-    return f"{s.type_temperature}:{','.join(str(w) for w in s.type_weights)}:{s.survival_weight}"
+    return s.type_temperature, np.array(s.type_weights, dtype=np.float64), s.survival_weight
 
 
 def best_types(table: np.ndarray, head: np.ndarray) -> np.ndarray:
@@ -114,12 +121,12 @@ def rule_probs(rule: str, p: Params, head: np.ndarray, survival: np.ndarray | No
     if rule == "best":
         return best_types(table, head)
     if rule == "params":
-        return way_probs(head, survival, parse_way(params_way(p)))
+        return way_probs(head, survival, params_way(p))
     if rule.startswith("gate:"):
         if survival is None:
             raise SystemExit(f"{rule}: needs a generator with a survival head")
         tau, _, way = rule.removeprefix("gate:").partition("/")
-        probs = way_probs(head, survival, parse_way(way or params_way(p)))
+        probs = way_probs(head, survival, parse_way(way) if way else params_way(p))
         keep = survival >= float(tau)
         scaled = np.where(keep.any(axis=1, keepdims=True), probs * keep, probs)
         return scaled / scaled.sum(axis=1, keepdims=True)
@@ -127,10 +134,13 @@ def rule_probs(rule: str, p: Params, head: np.ndarray, survival: np.ndarray | No
 
 
 def paired(expected: np.ndarray, base: np.ndarray) -> tuple[float, float, float]:
-    """Mean per-object difference and its 95% interval (normal), in points."""
-    d = expected - base
-    half = 1.96 * d.std(ddof=1) / np.sqrt(len(d))
-    return 100 * d.mean(), 100 * (d.mean() - half), 100 * (d.mean() + half)
+    """Mean per-object difference and its 95% interval, in points (Table 1's pairing)."""
+    n = len(expected)
+    records = pd.DataFrame({"method": ["rule"] * n + ["baseline"] * n,
+                            "object_id": np.tile(np.arange(n), 2),
+                            "success": np.concatenate([expected, base])})
+    d = paired_difference(records, "rule", "baseline")
+    return 100 * d["diff"], 100 * d["low"], 100 * d["high"]
 
 
 def report(rule: str, q: np.ndarray, table: np.ndarray, base: np.ndarray,
@@ -186,9 +196,7 @@ def run(params: Path, model: Path, which: str, seeds: list[int], rules: list[str
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--params", type=Path, default=Path("params.yaml"))
-    parser.add_argument("--model", type=Path, default=Path("models/primitives"))
-    parser.add_argument("--objects", choices=["validation", "test"], default="validation")
+    common_arguments(parser)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3],
                         help="latent draws per object; each type is placed at every one")
     parser.add_argument("--rules", nargs="+", default=DEFAULT_RULES)
