@@ -28,7 +28,11 @@ on a kept one without simulating again (the same params, model and objects):
 
     python benchmarks/bench_type_table.py [--objects validation|test] [--seeds 0 1 2 3] \\
         [--rules params 0.5:0.1,0.3,0.2,0.5:1 gate:0.5 best] [--model models/primitives] \\
-        [--save table.npz | --load table.npz]
+        [--save table.npz | --load table.npz] [--by-shape]
+
+`--by-shape` adds, for the params' draw, each type's share, how often it holds and how often a
+held one survives the pushes, per shape, and the points of Table 1 it adds against drawing the
+other types instead.
 """
 
 from __future__ import annotations
@@ -161,8 +165,31 @@ def report(rule: str, q: np.ndarray, table: np.ndarray, base: np.ndarray,
     return "; ".join(cells)
 
 
+def by_shape(objects: list, table: np.ndarray, q: np.ndarray) -> list[str]:
+    """Per shape: each type's share of the draw `q`, how often it holds and how often a held
+    grasp survives the pushes; and the points of Table 1 that drawing each type adds against
+    drawing the other types in their own proportions (the draw's mean over all objects)."""
+    mean = table.mean(axis=0)  # (N, 4, 2)
+    shapes = np.array([o.shape for o in objects])
+    lines = []
+    for shape in sorted(set(shapes)):
+        m = shapes == shape
+        for t, name in enumerate(GRASP_TYPES):
+            held, survived = mean[m, t, 0], mean[m, t, 1]
+            others = np.delete(np.arange(len(GRASP_TYPES)), t)
+            share = q[m][:, others]
+            rest = ((share[:, :, None] * mean[m][:, others]).sum(axis=1)
+                    / np.maximum(share.sum(axis=1, keepdims=True), 1e-12))
+            gain = 100 * (q[m, t, None] * (mean[m, t] - rest)).sum(axis=0) / len(objects)
+            lines.append(f"{shape} {name}: share {100 * q[m, t].mean():.0f} %, holds "
+                         f"{100 * held.mean():.0f} %, survives when held "
+                         f"{100 * survived.sum() / max(held.sum(), 1e-12):.0f} %; against the "
+                         f"other types {gain[0]:+.2f} / {gain[1]:+.2f} points")
+    return lines
+
+
 def run(params: Path, model: Path, which: str, seeds: list[int], rules: list[str],
-        save: Path | None, load: Path | None) -> None:
+        save: Path | None, load: Path | None, shapes: bool = False) -> None:
     """Simulate (or load) the table, then print one line per rule (module docstring)."""
     start = time.perf_counter()
     p = Params.load(params)
@@ -190,6 +217,10 @@ def run(params: Path, model: Path, which: str, seeds: list[int], rules: list[str
             print(report(rule, best_types(table, head), table, base, held_out_best(table, head)))
         else:
             print(report(rule, rule_probs(rule, p, head, survival, table), table, base))
+    if shapes:
+        print("the params' draw by shape and type (points: protocol 1 / with the pushes):")
+        print("\n".join(by_shape(objects, table, rule_probs("params", p, head, survival,
+                                                           table))))
     trials = 0 if load is not None else len(objects) * (1 + 4 * len(seeds))
     print(f"{trials} trials in {time.perf_counter() - start:.0f} s")
 
@@ -203,8 +234,12 @@ def main() -> None:
     kept = parser.add_mutually_exclusive_group()
     kept.add_argument("--save", type=Path, help="also write the table (.npz) here")
     kept.add_argument("--load", type=Path, help="score the rules on this kept table instead")
+    parser.add_argument("--by-shape", action="store_true",
+                        help="also each type's share, hold and survival by shape, and the "
+                             "points it adds against the other types, for the params' draw")
     args = parser.parse_args()
-    run(args.params, args.model, args.objects, args.seeds, args.rules, args.save, args.load)
+    run(args.params, args.model, args.objects, args.seeds, args.rules, args.save, args.load,
+        args.by_shape)
 
 
 if __name__ == "__main__":

@@ -333,10 +333,34 @@ def test_type_labels_pushes_teaches_the_surviving_type_and_the_poses_of_all(
     assert np.all(np.median(to_mode_1, axis=1) < 0.05), np.median(to_mode_1, axis=1)  # apart: 0.2
 
 
-def test_type_labels_pushes_refuses_labels_never_pushed(toy_dir: Path) -> None:
-    cfg = dataclasses.replace(TRAIN, type_mix_weight=1.0, type_labels="pushes")
-    with pytest.raises(ShardDataError, match="type_labels is 'pushes' but 256 of the 256"):
+@pytest.mark.parametrize("choice, message", [
+    ({"type_mix_weight": 1.0, "type_labels": "pushes"}, "type_labels is 'pushes'"),
+    ({"nearest_label_weight": 5.0, "pushes_margin": 0.5}, "pushes_margin is 0.5")])
+def test_label_choices_refuse_labels_never_pushed(toy_dir: Path, choice: dict,
+                                                  message: str) -> None:
+    cfg = dataclasses.replace(TRAIN, **choice)
+    with pytest.raises(ShardDataError, match=f"{message} but 256 of the 256"):
         check_label_choice(dataset(toy_dir, cfg), cfg)
+
+
+def test_pushes_margin_sends_samples_to_the_label_that_survived(tmp_path: Path) -> None:
+    """Two modes of one type, mode 1's labels failed the pushes. Without a margin the nearest-
+    label term pulls each sample to whichever mode is nearer (about 0.4 of them land on mode 0
+    in this toy); with one, a failed label counts as farther, so most samples go to mode 0,
+    and they still land on a mode, not between the two."""
+    offsets = ((0.0, -0.1, 0.0), (0.0, 0.1, 0.0))
+    shards = write_toy_shards(tmp_path / "modes", modes=offsets, mode_types=(0, 0),
+                              mode_pushes=(1, 0))
+    cfg = dataclasses.replace(TRAIN, epochs=80, lr=1e-3, best_of_many_weight=5.0,
+                              nearest_label_weight=5.0, samples_per_image=8, pushes_margin=0.5)
+    model = dataclasses.replace(MODEL, grasp_points=(MODEL.grasp_points[0],) * 4)
+    train(dataset(shards, cfg), model, cfg, DEPTH, tmp_path / "out")
+    positions = sample_grasps(load_generator(tmp_path / "out")[0].eval(), toy_images(),
+                              n_per_image=200, seed=5)[..., :3]
+    modes = CENTRES[:, None, None] + np.array(offsets)[None, None]
+    to_mode = np.linalg.norm(positions[:, :, None] - modes, axis=-1)
+    assert np.all((to_mode.argmin(-1) == 0).mean(1) > 0.6), (to_mode.argmin(-1) == 0).mean(1)
+    assert np.median(to_mode.min(-1)) < 0.06, np.median(to_mode.min(-1))  # midpoint: 0.1
 
 
 def test_a_row_of_no_weight_is_left_out_even_where_its_term_is_infinite() -> None:

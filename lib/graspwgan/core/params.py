@@ -470,6 +470,10 @@ class TrainConfig:
     # start from another dataset's trained networks, models/<init_from> ("": fresh weights);
     # their network config (the `model` section and the frame) must be this run's
     init_from: str
+    # the nearest-label term counts a label that failed the pushes as this much farther (in
+    # `grasp_distance` units; 0: as any other), so that samples go to the nearer label that
+    # also survived them; absent from params.yaml means 0
+    pushes_margin: float = field(default=0.0, metadata=bounded(ge=0))
 
 
 @dataclass(frozen=True)

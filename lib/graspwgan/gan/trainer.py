@@ -25,8 +25,10 @@ label's grasp type under the mean type of its image's samples, so a type labelle
 of another is not dropped (docs/gan.md). With none of them, this is the paper's recipe.
 `pose_labels` and `type_labels` choose which labels teach the pose (critic, adversarial and
 distance terms) and which the type: all of them, or those that also survived the pushes
-(`RowWeights`). `survival_head` fits, after training, each type's P(survives the pushes |
-depth) on the exported generator's frozen features (graspwgan.gan.survival).
+(`RowWeights`); `pushes_margin` > 0 keeps every label but counts one that failed the pushes as
+farther in the nearest-label term. `survival_head` fits, after training, each type's
+P(survives the pushes | depth) on the exported generator's frozen features
+(graspwgan.gan.survival).
 
 `init_from` starts a run from another dataset's trained generator and critic (the YCB
 generator from the primitives one: docs/ycb.md); the optimisers start afresh.
@@ -339,6 +341,8 @@ class RowWeights:
     pose: torch.Tensor | None = None    # (n,) 1.0: the row's own grasp teaches the pose
     labels: torch.Tensor | None = None  # (n, M) bool: the label-set grasps that do
     type: torch.Tensor | None = None    # (n,) 1.0: the row's grasp type teaches the type
+    failed: torch.Tensor | None = None  # (n, M) 1.0: the label-set grasps that failed the
+    #                                     pushes (`pushes_margin` > 0)
 
 
 def row_weights(batch: Batch, cfg: TrainConfig, device: torch.device) -> RowWeights:
@@ -348,27 +352,31 @@ def row_weights(batch: Batch, cfg: TrainConfig, device: torch.device) -> RowWeig
         return torch.from_numpy(codes == 1).to(device)
 
     pose = cfg.pose_labels == "pushes"
+    failed = (torch.from_numpy(batch.label_pushes == 0).to(device).float()
+              if cfg.pushes_margin > 0 else None)
     return RowWeights(pose=survived(batch.pushes).float() if pose else None,
                       labels=survived(batch.label_pushes) if pose else None,
                       type=survived(batch.pushes).float() if cfg.type_labels == "pushes"
-                      else None)
+                      else None, failed=failed)
 
 
 def check_label_choice(data: ShardDataset, cfg: TrainConfig) -> None:
-    """With `pose_labels` or `type_labels: pushes`, refuse data whose labels lack the pushes
-    outcome (their labeller did not run the pushes) or where none survived, before any epoch
-    is spent."""
-    asked = [k for k in ("pose_labels", "type_labels") if getattr(cfg, k) == "pushes"]
+    """With `pose_labels` or `type_labels: pushes`, or a `pushes_margin`, refuse data whose
+    labels lack the pushes outcome (their labeller did not run the pushes) or where none
+    survived, before any epoch is spent."""
+    asked = [f"{k} is 'pushes'" for k in ("pose_labels", "type_labels")
+             if getattr(cfg, k) == "pushes"]
+    asked += [f"pushes_margin is {cfg.pushes_margin:g}"] if cfg.pushes_margin > 0 else []
     if not asked:
         return
     survived, failed, unknown = data.pushes_counts()
     if unknown:
-        raise ShardDataError(f"train.<dataset>.{asked[0]} is 'pushes' but {unknown} of the "
+        raise ShardDataError(f"train.<dataset>.{asked[0]} but {unknown} of the "
                              f"{data.num_rows} shard rows carry no pushes outcome: their "
                              "labeller did not run the pushes (label_primitives with "
                              "simulation.disturbance does)")
     if not survived:
-        raise ShardDataError(f"train.<dataset>.{asked[0]} is 'pushes' but none of the "
+        raise ShardDataError(f"train.<dataset>.{asked[0]} but none of the "
                              f"{failed} shard rows' labels survived the pushes")
 
 
@@ -399,7 +407,10 @@ def generator_step(state: TrainState, depth: torch.Tensor, labels: torch.Tensor,
       depth) standing for the samples' mixture.
 
     `weights` says which labels teach the pose (the adversarial and both distance terms: the
-    rows and the label-set grasps) and which the type (`row_weights`).
+    rows and the label-set grasps) and which the type (`row_weights`). With a `pushes_margin`
+    the nearest-label term counts each label that failed the pushes as that much farther: of
+    two labels about as near, a sample goes to the one that also survived them, while an image
+    whose labels all failed (or all survived) is pulled as without it.
 
     The critic's depth features carry no gradient to G.
     """
@@ -425,6 +436,8 @@ def generator_step(state: TrainState, depth: torch.Tensor, labels: torch.Tensor,
         losses["best_of_many"] = best_of_many.item()
     if cfg.nearest_label_weight > 0:
         to_labels = grasp_distance(per_image[:, :, None], labels[:, None])
+        if weights.failed is not None:
+            to_labels = to_labels + cfg.pushes_margin * weights.failed[:, None]
         if weights.labels is not None:
             to_labels = to_labels.masked_fill(~weights.labels[:, None], torch.inf)
         nearest_label = weighted_mean(to_labels.min(dim=2).values, weights.pose)
@@ -503,6 +516,8 @@ def resume_key(model_cfg: ModelConfig, train_cfg: TrainConfig, depth_range: Dept
     for choice in ("pose_labels", "type_labels"):
         if train[choice] == "all":
             del train[choice]  # the key of before the choice existed
+    if train["pushes_margin"] == 0:
+        del train["pushes_margin"]
     key = {"network": network_config(model_cfg, depth_range, camera), "train": train,
            "data": data.fingerprint()}
     if init:
