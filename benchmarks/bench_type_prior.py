@@ -117,16 +117,24 @@ def diversity(probs: np.ndarray) -> tuple[float, float]:
     return type_diversity(torch.from_numpy(probs.astype(np.float32)), 32)
 
 
+def typed_scenes(params: Path, model: Path, which: str
+                 ) -> tuple[Params, Generator, list, np.ndarray, np.ndarray]:
+    """The params, a generator with a type head (refused without one: no type to draw), and
+    the objects, yaws and depth images of `which` (`objects_and_yaws`): what every type-draw
+    screen starts from."""
+    p = Params.load(params)
+    generator, _ = load_generator(model)
+    if generator.type_head is None:
+        raise SystemExit(f"{model}: no type head (model.type_from: latent); no type to draw")
+    objects, yaws = objects_and_yaws(p, which)
+    return p, generator, objects, yaws, render_at_yaws(objects, yaws, p.camera)
+
+
 def run(params: Path, model: Path, which: str, seeds: list[int], ways: list[str]) -> None:
     """Print each way's type counts, success under both protocols paired against the
     Baseline, and the diversity it keeps."""
     start = time.perf_counter()
-    p = Params.load(params)
-    generator, _ = load_generator(model)
-    if generator.type_head is None:
-        raise SystemExit(f"{model}: no type head (model.type_from: latent); nothing to weigh")
-    objects, yaws = objects_and_yaws(p, which)
-    images = render_at_yaws(objects, yaws, p.camera)
+    p, generator, objects, yaws, images = typed_scenes(params, model, which)
     ids = [o.object_id for o in objects]
     depth = torch.from_numpy(images.reshape(len(images), -1).astype(np.float32))
     with torch.inference_mode():

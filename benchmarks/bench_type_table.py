@@ -48,18 +48,16 @@ from bench_type_choice import image_headings, placed_grasps, planner_grasps, typ
 from bench_type_prior import (
     Way,
     common_arguments,
-    objects_and_yaws,
     parse_way,
     type_outputs,
+    typed_scenes,
     way_probs,
 )
 
 from graspwgan.core.grasp import GRASP_TYPES
 from graspwgan.core.params import Params
 from graspwgan.gan.networks import Generator
-from graspwgan.gan.sampling import load_generator
 from graspwgan.reports.tables import paired_difference
-from graspwgan.scene.depth import render_at_yaws
 from graspwgan.sim.engine import evaluate_trials
 
 PROTOCOLS = ("success", "disturb_success")
@@ -192,12 +190,7 @@ def run(params: Path, model: Path, which: str, seeds: list[int], rules: list[str
         save: Path | None, load: Path | None, shapes: bool = False) -> None:
     """Simulate (or load) the table, then print one line per rule (module docstring)."""
     start = time.perf_counter()
-    p = Params.load(params)
-    generator, _ = load_generator(model)
-    if generator.type_head is None:
-        raise SystemExit(f"{model}: no type head (model.type_from: latent); no type to choose")
-    objects, yaws = objects_and_yaws(p, which)
-    images = render_at_yaws(objects, yaws, p.camera)
+    p, generator, objects, yaws, images = typed_scenes(params, model, which)
     if load is not None:
         kept = np.load(load)
         table, base = kept["table"], kept["base"]

@@ -225,21 +225,27 @@ def test_best_of_many_training_keeps_two_modes_apart(tmp_path: Path) -> None:
     assert np.all((nearest == 0).mean(1) > 0.2) and np.all((nearest == 1).mean(1) > 0.2)
 
 
-def test_pose_labels_pushes_learns_only_the_mode_whose_labels_survived(tmp_path: Path) -> None:
-    """As above, but mode 1's labels failed the pushes: with `pose_labels: pushes` the critic
-    and the distance terms see mode 0 alone, so the samples land there."""
+def distances_to_two_modes_one_pushed_loose(tmp_path: Path, **train_changes) -> np.ndarray:
+    """(image, sample, mode) distances of 200 samples per toy image to two modes of one type
+    20 cm apart, after training with both distance terms and `train_changes`, where mode 1's
+    labels failed the pushes."""
     offsets = ((0.0, -0.1, 0.0), (0.0, 0.1, 0.0))
     shards = write_toy_shards(tmp_path / "modes", modes=offsets, mode_types=(0, 0),
                               mode_pushes=(1, 0))
     cfg = dataclasses.replace(TRAIN, epochs=80, lr=1e-3, best_of_many_weight=5.0,
-                              nearest_label_weight=5.0, samples_per_image=8,
-                              pose_labels="pushes")
+                              nearest_label_weight=5.0, samples_per_image=8, **train_changes)
     model = dataclasses.replace(MODEL, grasp_points=(MODEL.grasp_points[0],) * 4)
     train(dataset(shards, cfg), model, cfg, DEPTH, tmp_path / "out")
     positions = sample_grasps(load_generator(tmp_path / "out")[0].eval(), toy_images(),
                               n_per_image=200, seed=5)[..., :3]
     modes = CENTRES[:, None, None] + np.array(offsets)[None, None]
-    to_mode = np.linalg.norm(positions[:, :, None] - modes, axis=-1)
+    return np.linalg.norm(positions[:, :, None] - modes, axis=-1)
+
+
+def test_pose_labels_pushes_learns_only_the_mode_whose_labels_survived(tmp_path: Path) -> None:
+    """As above, but mode 1's labels failed the pushes: with `pose_labels: pushes` the critic
+    and the distance terms see mode 0 alone, so the samples land there."""
+    to_mode = distances_to_two_modes_one_pushed_loose(tmp_path, pose_labels="pushes")
     assert np.all((to_mode.argmin(-1) == 0).mean(1) > 0.9), (to_mode.argmin(-1) == 0).mean(1)
     assert np.median(to_mode[..., 0]) < 0.05, np.median(to_mode[..., 0])
 
@@ -348,17 +354,7 @@ def test_pushes_margin_sends_samples_to_the_label_that_survived(tmp_path: Path) 
     label term pulls each sample to whichever mode is nearer (about 0.4 of them land on mode 0
     in this toy); with one, a failed label counts as farther, so most samples go to mode 0,
     and they still land on a mode, not between the two."""
-    offsets = ((0.0, -0.1, 0.0), (0.0, 0.1, 0.0))
-    shards = write_toy_shards(tmp_path / "modes", modes=offsets, mode_types=(0, 0),
-                              mode_pushes=(1, 0))
-    cfg = dataclasses.replace(TRAIN, epochs=80, lr=1e-3, best_of_many_weight=5.0,
-                              nearest_label_weight=5.0, samples_per_image=8, pushes_margin=0.5)
-    model = dataclasses.replace(MODEL, grasp_points=(MODEL.grasp_points[0],) * 4)
-    train(dataset(shards, cfg), model, cfg, DEPTH, tmp_path / "out")
-    positions = sample_grasps(load_generator(tmp_path / "out")[0].eval(), toy_images(),
-                              n_per_image=200, seed=5)[..., :3]
-    modes = CENTRES[:, None, None] + np.array(offsets)[None, None]
-    to_mode = np.linalg.norm(positions[:, :, None] - modes, axis=-1)
+    to_mode = distances_to_two_modes_one_pushed_loose(tmp_path, pushes_margin=0.5)
     assert np.all((to_mode.argmin(-1) == 0).mean(1) > 0.6), (to_mode.argmin(-1) == 0).mean(1)
     assert np.median(to_mode.min(-1)) < 0.06, np.median(to_mode.min(-1))  # midpoint: 0.1
 
