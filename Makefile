@@ -21,8 +21,11 @@ $(BIN)/graspwgan: pyproject.toml requirements.lock
 
 install: $(BIN)/graspwgan
 
+# `dvc repro` along the DAG with independent stages side by side (the YCB stages beside the
+# primitives' labels and training): JOBS at a time, a log per stage in .dvc/tmp/repro/.
+JOBS ?= 2
 repro: install
-	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/dvc repro
+	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/graspwgan repro --jobs $(JOBS)
 
 test: install
 	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/python -m pytest -q

@@ -358,7 +358,10 @@ train:                 # stage train@<dataset> (graspwgan.gan.trainer): conditio
     device: auto       # auto | cpu | cuda (auto = cuda when available)
     checkpoint_every: 1  # epochs between checkpoints (models/<dataset>/checkpoint.pt)
     max_rows_in_memory: 500000  # more rows: stream shard by shard (a row is ~4.1 KiB: ~2 GiB)
-    threads: 2         # torch CPU threads; fixed, since float results depend on the count
+    threads: 1         # torch CPU threads; fixed, since float results depend on the count. One
+                       # trains a batch of 32 about as fast as two alone and 3x faster beside a
+                       # busy core (benchmarks/bench_train_threads.py), which `graspwgan repro`
+                       # gives it: the YCB stages run beside this training
   ycb:                 # fine-tuned from train@primitives' networks on a few thousand rows;
                        # the other keys as for primitives
     init_from: primitives  # start from models/primitives ("": fresh, the paper's YCB GAN)
@@ -385,7 +388,7 @@ train:                 # stage train@<dataset> (graspwgan.gan.trainer): conditio
     device: auto
     checkpoint_every: 20
     max_rows_in_memory: 500000
-    threads: 2
+    threads: 1
 
 evaluate_primitives:   # stage evaluate_primitives (Table 1)
   seed: 0              # test-object yaws and the GAN's latent draws

@@ -11,7 +11,7 @@ from tests.test_dvc_deps import LIB, REPO, imported_modules
 
 # Lower layers first; a package imports its own modules and those of lower layers only.
 LAYERS = [{"core"}, {"scene"}, {"objects", "sim"}, {"baselines"}, {"data"}, {"gan", "ycb"},
-          {"reports"}, {"plots", "api"}]
+          {"reports"}, {"plots", "api", "pipeline"}]
 LAYER = {pkg: i for i, layer in enumerate(LAYERS) for pkg in layer}
 
 

@@ -99,6 +99,22 @@ def exp_args_command(profile: str, base: str = "params.yaml") -> None:
 
 
 @app.command()
+def repro(
+    targets: Annotated[list[str] | None, typer.Argument(
+        help="stages to bring up to date, with everything upstream (default: all)")] = None,
+    jobs: Annotated[int, typer.Option("-j", "--jobs", min=1,
+                                      help="stages at most running at once")] = 2,
+    force: Annotated[bool, typer.Option("-f", "--force",
+                                        help="rerun every stage, as `dvc repro -f`")] = False,
+) -> None:
+    """`dvc repro` with independent stages side by side (DVC runs one at a time); each
+    stage's output goes to .dvc/tmp/repro/<stage>.log."""
+    from graspwgan.pipeline.parallel import repro as run_repro
+
+    run_repro(targets or [], jobs, Path("."), force)
+
+
+@app.command()
 def simulate(
     shape: Annotated[Shape, typer.Option(help="the primitive")] = Shape.box,
     size: Annotated[tuple[float, float, float], typer.Option(
