@@ -121,10 +121,13 @@ def status_table(running: list[Running], done: int, total: int) -> Table:
 
 
 def minutes(seconds: float) -> str:
-    return f"{int(seconds // 60)} min {seconds % 60:.0f} s"
+    """`12 min 3 s`, as the stages' own summaries write durations."""
+    whole = round(seconds)
+    return f"{whole // 60} min {whole % 60} s"
 
 
 def report(result: StageRun) -> None:
+    """The line a finished stage leaves above the live display."""
     if result.returncode != 0:
         console.print(f"[red]✗[/red] {result.stage} failed after {minutes(result.seconds)} "
                       f"(exit {result.returncode}): {last_line(result.log)}")
