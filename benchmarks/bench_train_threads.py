@@ -19,6 +19,7 @@ import dataclasses
 import statistics
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import torch
@@ -33,24 +34,39 @@ from graspwgan.gan.trainer import build_state, run_epoch
 SPIN = "while True: pass"
 
 
-def epoch_rate(shards: Path, params: Path, threads: int) -> float:
-    """Samples/s of one epoch of the params' training on `threads` torch threads."""
-    cfg = dataclasses.replace(load_section(params, "train.primitives", TrainConfig),
-                              device="cpu", threads=threads)
+@dataclass(frozen=True)
+class Setup:
+    """The params' training settings and its data, loaded once for every timed epoch."""
+
+    model: ModelConfig
+    cfg: TrainConfig
+    cam: CameraConfig
+    data: ShardDataset
+
+
+def load_setup(shards: Path, params: Path) -> Setup:
+    cfg = dataclasses.replace(load_section(params, "train.primitives", TrainConfig), device="cpu")
     model = dataclasses.replace(load_section(params, "model", ModelConfig), frame=cfg.frame)
     cam = load_section(params, "camera", CameraConfig)
     frame = HeadingFrame(cfg.frame, model.frame_table_margin, cam)
     data = ShardDataset(shards, cfg.batch_size, cfg.seed, cfg.max_rows_in_memory, frame)
+    return Setup(model, cfg, cam, data)
+
+
+def epoch_rate(setup: Setup, threads: int) -> float:
+    """Samples/s of one epoch from fresh networks on `threads` torch threads."""
     torch.set_num_threads(threads)
-    state = build_state(model, cfg, DepthRange(cam.near, cam.far), torch.device("cpu"), cam)
-    return run_epoch(state, data, cfg, torch.device("cpu"))["samples_per_s"]
+    cpu = torch.device("cpu")
+    state = build_state(setup.model, setup.cfg, DepthRange(setup.cam.near, setup.cam.far), cpu,
+                        setup.cam)
+    return run_epoch(state, setup.data, setup.cfg, cpu)["samples_per_s"]
 
 
-def timed(shards: Path, params: Path, threads: int, busy: bool) -> float:
+def timed(setup: Setup, threads: int, busy: bool) -> float:
     """`epoch_rate`, with a spinning process on the side when `busy`."""
     spinner = subprocess.Popen([sys.executable, "-c", SPIN]) if busy else None
     try:
-        return epoch_rate(shards, params, threads)
+        return epoch_rate(setup, threads)
     finally:
         if spinner is not None:
             spinner.kill()
@@ -65,11 +81,12 @@ def main() -> None:
     args = parser.parse_args()
     if not args.shards.is_dir():
         parser.error(f"--shards {args.shards}: no such folder (dvc repro augment@primitives)")
+    setup = load_setup(args.shards, args.params)
     rates: dict[tuple[bool, int], list[float]] = {}
     for r in range(args.rounds):
         for busy in (False, True):
             for threads in (1, 2) if r % 2 == 0 else (2, 1):
-                rate = timed(args.shards, args.params, threads, busy)
+                rate = timed(setup, threads, busy)
                 rates.setdefault((busy, threads), []).append(rate)
                 print(f"round {r + 1}: {threads} thread(s), "
                       f"{'one core busy' if busy else 'alone'}: {rate:,.0f} samples/s",

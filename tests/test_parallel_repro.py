@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 import pytest
+import yaml
 
 from graspwgan.core.errors import UsageError
 from graspwgan.pipeline.dag import parse_dot
@@ -53,8 +54,6 @@ def stamp(name: str, seconds: float, reads: tuple[str, ...] = (), fail: bool = F
 
 def project(tmp_path: Path, stages: dict[str, dict]) -> Path:
     """A git + DVC project of `stages` (dvc.yaml entries) in `tmp_path`."""
-    import yaml
-
     subprocess.run(["git", "init", "-q"], cwd=tmp_path, check=True)
     subprocess.run([sys.executable, "-m", "dvc", "init", "-q"], cwd=tmp_path, check=True)
     (tmp_path / "dvc.yaml").write_text(yaml.safe_dump({"stages": stages}))

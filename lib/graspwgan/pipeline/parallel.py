@@ -30,13 +30,13 @@ from rich.live import Live
 from rich.table import Table
 
 from graspwgan.core.errors import GraspwganError
+from graspwgan.core.lifetime import PR_SET_PDEATHSIG
 from graspwgan.core.progress import console, summary
 from graspwgan.pipeline.dag import Dag, read_dag
 
 LOG_DIR = Path(".dvc/tmp/repro")
 POLL_S = 0.2
 DVC = (sys.executable, "-m", "dvc")
-PR_SET_PDEATHSIG = 1
 
 
 class StageFailedError(GraspwganError, RuntimeError):
