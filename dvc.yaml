@@ -232,6 +232,57 @@ stages:
       - reports/metrics/success.json:
           cache: false
 
+  baselines_primitives:        # Table 1's baselines and coverage references: beside the training
+    cmd: python -m stages.baselines_primitives
+    deps:
+      - stages/baselines_primitives.py
+      - lib/graspwgan/__init__.py
+      - lib/graspwgan/core
+      - lib/graspwgan/scene
+      - lib/graspwgan/objects
+      - lib/graspwgan/sim
+      - lib/graspwgan/baselines
+      - lib/graspwgan/reports
+      - data/primitives/objects.parquet
+    params:
+      - evaluate_primitives.seed
+      - evaluate_primitives.coverage_objects
+      - camera
+      - fitting
+      - planner
+      - simulation
+      - hand
+    outs:
+      - data/evaluation/baselines_primitives
+
+  baselines_ycb:               # the YCB report's sample-and-rank and fitted planner: beside the training
+    cmd: python -m stages.baselines_ycb
+    deps:
+      - stages/baselines_ycb.py
+      - lib/graspwgan/__init__.py
+      - lib/graspwgan/core
+      - lib/graspwgan/scene
+      - lib/graspwgan/objects
+      - lib/graspwgan/sim
+      - lib/graspwgan/baselines
+      - lib/graspwgan/ycb
+      - lib/graspwgan/reports
+      - data/ycb/objects.parquet
+      - data/ycb/meshes
+      - models/ranker.pt
+    params:
+      - evaluate_ycb.seed
+      - evaluate_ycb.yaws_per_object
+      - evaluate_ycb.grasps
+      - camera
+      - gpd
+      - fitting
+      - planner
+      - simulation
+      - hand
+    outs:
+      - data/evaluation/baselines_ycb
+
   evaluate_primitives:
     cmd: python -m stages.evaluate_primitives
     deps:
@@ -248,12 +299,12 @@ stages:
       - models/primitives/generator.pt
       - models/primitives/critic.pt
       - models/success/primitives.pt
+      - data/evaluation/baselines_primitives
     params:
       - evaluate_primitives
       - sampling
       - train.primitives
       - camera
-      - fitting
       - planner
       - simulation
       - hand
@@ -285,14 +336,13 @@ stages:
       - models/ycb/generator.pt
       - models/ycb/critic.pt
       - models/ranker.pt
+      - data/evaluation/baselines_ycb
     params:
       - evaluate_ycb
       - sampling
       - train.ycb.symmetry
       - camera
       - gpd
-      - fitting
-      - planner
       - simulation
       - hand
     outs:

@@ -25,7 +25,7 @@ from graspwgan.core.config import read_yaml
 from graspwgan.core.grasp import rotate_grasps_about_z
 from graspwgan.core.params import Params
 from graspwgan.core.profiles import write_profile
-from graspwgan.reports.table1 import planner_top_grasp
+from graspwgan.reports.baselines import planner_top_grasp
 from graspwgan.scene.depth import object_yaws
 from graspwgan.sim.engine import simulate_table
 

@@ -37,7 +37,7 @@ from graspwgan.core.rotations import quat_canonical
 from graspwgan.gan.networks import Generator, from_network_space, quantile_types, tempered
 from graspwgan.gan.sampling import load_generator
 from graspwgan.objects.datasets import load_split
-from graspwgan.reports.table1 import planner_top_grasp
+from graspwgan.reports.baselines import planner_top_grasp
 from graspwgan.reports.tables import paired_difference
 from graspwgan.scene.depth import object_yaws, render_at_yaws
 from graspwgan.sim.engine import evaluate_trials

@@ -30,7 +30,8 @@ from graspwgan.gan.sampling import load_generator
 from graspwgan.gan.trainer import train
 from graspwgan.objects.datasets import load_split
 from graspwgan.reports.tables import wilson_interval
-from graspwgan.reports.ycb import GPD_STREAM, gan_top, ranked_top, scene_outcomes, scene_yaws
+from graspwgan.reports.ycb import gan_top, scene_outcomes
+from graspwgan.reports.ycb_baselines import GPD_STREAM, ranked_top, scene_yaws
 from graspwgan.scene.depth import DepthRenderer
 from graspwgan.sim.engine import simulate_table
 from graspwgan.ycb.candidates import object_rng

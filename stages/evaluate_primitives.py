@@ -1,5 +1,5 @@
 """Stage evaluate_primitives: Table 1 (planner, planner on fitted shape, GAN and its ranked
-picks) in simulation."""
+picks) in simulation; the baselines' trials come from stage baselines_primitives."""
 
 from pathlib import Path
 
@@ -13,6 +13,7 @@ from graspwgan.core.progress import summary
 from graspwgan.core.runner import run_app
 from graspwgan.gan.sampling import load_critic, load_generator
 from graspwgan.objects.datasets import load_split
+from graspwgan.reports.baselines import load_primitive_baselines
 from graspwgan.reports.table1 import (
     evaluate_primitives,
     present_methods,
@@ -28,13 +29,15 @@ app = typer.Typer(add_completion=False)
 @app.command(help=__doc__)
 def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitives"),
          success: Path = Path("models/success/primitives.pt"),
+         baselines: Path = Path("data/evaluation/baselines_primitives"),
          reports: Path = Path("reports")) -> None:
     p = Params.load(params)
     generator, _ = load_generator(model, sampling=p.sampling)
+    made = load_primitive_baselines(baselines)
     objects = load_split("primitives", "test")
     with trial_engine(p.engine):
         records, div = evaluate_primitives(objects, generator, p, critic=load_critic(model),
-                                           success=load_ranker(success))
+                                           success=load_ranker(success), baselines=made)
     trials = records.assign(grasp=records["grasp"].map(lambda g: np.asarray(g).tolist()))
     write_parquet(trials, "data/evaluation/primitives_trials.parquet")
     cells = table1_cells(records)

@@ -1,5 +1,5 @@
 """Stage evaluate_ycb: best of 5 on the YCB test objects, GAN vs GPD + ranker (and the planner
-on a fitted superquadric); timing."""
+on a fitted superquadric, their trials from stage baselines_ycb); timing."""
 
 from pathlib import Path
 
@@ -22,6 +22,7 @@ from graspwgan.reports.ycb import (
     ycb_markdown,
     ycb_metrics,
 )
+from graspwgan.reports.ycb_baselines import load_ycb_baselines
 from graspwgan.sim.engine import trial_engine
 
 app = typer.Typer(add_completion=False)
@@ -29,14 +30,17 @@ app = typer.Typer(add_completion=False)
 
 @app.command(help=__doc__)
 def main(params: Path = Path("params.yaml"), model: Path = Path("models/ycb"),
-         ranker_path: Path = Path("models/ranker.pt"), reports: Path = Path("reports")) -> None:
+         ranker_path: Path = Path("models/ranker.pt"),
+         baselines: Path = Path("data/evaluation/baselines_ycb"),
+         reports: Path = Path("reports")) -> None:
     p = Params.load(params)
     cfg = p.evaluate_ycb
     gan = load_ycb_gan(model, p)
     ranker = load_ranker(ranker_path)
+    made = load_ycb_baselines(baselines)
     objects = load_split("ycb", "test")
     with trial_engine(p.engine):
-        trials, scenes = evaluate_ycb(objects, gan, ranker, p)
+        trials, scenes = evaluate_ycb(objects, gan, ranker, p, baselines=made)
     timing = median_timing([time_methods(o, gan.generator, ranker, cfg, p.camera, p.gpd)
                             for o in objects])
     trials = trials.assign(grasp=trials["grasp"].map(lambda g: np.asarray(g).tolist()))

@@ -90,7 +90,8 @@ def test_repro_runs_the_dag_then_nothing(repo):
     assert {"prep_primitives", "label_primitives", "augment@primitives", "train@primitives",
             "train_success", "evaluate_primitives", "latent", "prep_ycb", "sample_ycb",
             "train_ranker", "plan_ycb", "label_ycb", "augment@ycb", "train@ycb",
-            "evaluate_ycb", "evaluate_own@fixtures", "plots"} <= _ran(log)
+            "evaluate_ycb", "evaluate_own@fixtures", "plots", "baselines_primitives",
+            "baselines_ycb"} <= _ran(log)
     labels = pd.read_parquet(repo / "data/labels/primitives.parquet")
     top_k = Params.load(repo / "params.yaml").label_primitives.top_k
     assert 0 < len(labels) <= 6 * top_k  # the sim filter keeps up to top_k per object
@@ -123,7 +124,9 @@ def test_library_edit_shows_in_dvc_status_for_the_stages_that_run_it(repo):
         source.write_text(original)
     assert {"train@primitives", "train@ycb", "train_success", "evaluate_primitives",
             "evaluate_ycb", "latent"} <= changed
-    assert not changed & {"prep_primitives", "label_primitives", "sample_ycb", "augment@ycb"}
+    # the baselines' trials import no network of the GAN: a GAN edit leaves them be
+    assert not changed & {"prep_primitives", "label_primitives", "sample_ycb", "augment@ycb",
+                          "baselines_primitives", "baselines_ycb"}
     assert json.loads(_dvc(repo, "status", "--json")) == {}
 
 

@@ -19,15 +19,19 @@ import dataclasses
 import numpy as np
 import pandas as pd
 
-from graspwgan.baselines.fitted_planner import fitted_plans
-from graspwgan.baselines.planner import candidate_grasps
-from graspwgan.core.grasp import GRASP_DIM, GRASP_TYPES, grasp_type_index, rotate_grasps_about_z
+from graspwgan.core.grasp import GRASP_DIM, GRASP_TYPES, grasp_type_index
 from graspwgan.core.params import CameraConfig, FitConfig, Params
-from graspwgan.core.pool import map_in_processes
-from graspwgan.core.progress import track
 from graspwgan.core.rotations import quat_to_mat
 from graspwgan.gan.sampling import critic_scores, sample_grasps, types_to_one_hot
 from graspwgan.gan.success import rank_samples
+from graspwgan.reports.baselines import (
+    PrimitiveBaselines,
+    baseline_rows,
+    check_primitive_baselines,
+    coverage_subset,
+    primitive_baselines,
+    reference_rows,
+)
 from graspwgan.reports.coverage import ObjectSets, coverage_metrics, single_grasp_coverage
 from graspwgan.reports.tables import (
     PROTOCOLS,
@@ -51,32 +55,30 @@ SHAPE_NAMES = {"box": "Box", "cylinder": "Cylinder", "sphere": "Sphere"}
 PAPER_TOTALS = {"baseline": 0.935, "baseline_fitting": 0.787, "gan": 0.905}
 
 
-def planner_top_grasp(obj: PrimitiveObject, planner_cfg) -> np.ndarray:
-    """The planner's best grasp of `obj` at rest with yaw 0; NaN when it has none (e.g. a
-    fitted shape wider than the hand opens), which the simulator records as `invalid_grasp`."""
-    candidates = candidate_grasps(obj, planner_cfg)
-    return candidates[0].grasp if candidates else np.full(GRASP_DIM, np.nan)
+def learned_rows(objects: list[PrimitiveObject], yaws: np.ndarray,
+                 learned: dict[str, np.ndarray]) -> pd.DataFrame:
+    """A row per (object, learned method): `learned` holds each method's grasp per object,
+    (N, 11)."""
+    rows = [{"object_id": obj.object_id, "shape": obj.shape, "yaw": float(yaw), "method": m,
+             "grasp": g[k], "estimated_shape": ""}
+            for k, (obj, yaw) in enumerate(zip(objects, yaws, strict=True))
+            for m, g in learned.items()]
+    return pd.DataFrame(rows, columns=["object_id", "shape", "yaw", "method", "grasp",
+                                       "estimated_shape"])
 
 
-def fitted_grasp(depth: np.ndarray, obj: PrimitiveObject, cam: CameraConfig, fit_cfg: FitConfig,
-                 planner_cfg) -> tuple[np.ndarray, str]:
-    """Planner grasp on the superquadric fitted to `depth`, in the world; and the fitted shape.
-
-    No fit or no plan yields a NaN grasp, which the simulator records as `invalid_grasp`.
-    """
-    grasps, shape = fitted_plans(depth, obj.object_id, obj.mass, obj.friction, cam, fit_cfg,
-                                 planner_cfg, 1)
-    return (grasps[0] if len(grasps) else np.full(GRASP_DIM, np.nan)), shape
-
-
-def plan_and_fit(job: tuple) -> tuple[np.ndarray, np.ndarray, str]:
-    """(planner's grasp turned by the object's yaw, planner's grasp on the fitted superquadric,
-    fitted shape) of one (object, yaw, depth image, camera, fitting, planner) job: module level
-    so that worker processes can run it."""
-    obj, yaw, depth, cam, fit_cfg, planner_cfg = job
-    base = rotate_grasps_about_z(planner_top_grasp(obj, planner_cfg), float(yaw))[0]
-    fit, fitted_shape = fitted_grasp(depth, obj, cam, fit_cfg, planner_cfg)
-    return base, fit, fitted_shape
+def in_table_order(parts: list[pd.DataFrame], objects: list[PrimitiveObject]) -> pd.DataFrame:
+    """The rows of `parts` as one table: object by object in the split's order, methods in
+    METHODS order; a `trial` column renumbered as one call simulating the whole table numbers
+    its trials (graspwgan.reports.baselines)."""
+    rows = pd.concat([p for p in parts if len(p)], ignore_index=True)
+    position = {o.object_id: k for k, o in enumerate(objects)}
+    key = (rows["object_id"].map(position).to_numpy() * len(METHODS)
+           + rows["method"].map(METHODS.index).to_numpy())
+    rows = rows.iloc[np.argsort(key, kind="stable")].reset_index(drop=True)
+    if "trial" in rows:
+        rows["trial"] = np.arange(len(rows), dtype=rows["trial"].dtype)
+    return rows
 
 
 def method_grasps(objects: list[PrimitiveObject], yaws: np.ndarray, images: np.ndarray,
@@ -84,21 +86,10 @@ def method_grasps(objects: list[PrimitiveObject], yaws: np.ndarray, images: np.n
                   planner_cfg, progress: bool = True, workers: int = 1) -> pd.DataFrame:
     """One row per (object, method): the grasp to simulate and what produced it; `learned`:
     each learned method's grasp per object, (N, 11). Planning and fitting run on `workers`
-    processes (each object's result depends on that object alone: the same rows for any
-    count)."""
-    jobs = [(o, y, d, cam, fit_cfg, planner_cfg)
-            for o, y, d in zip(objects, yaws, images, strict=True)]
-    plans = map_in_processes(plan_and_fit, jobs, workers)
-    rows = []
-    each = zip(objects, yaws, plans, strict=True)
-    for k, (obj, yaw, (base, fit, fitted_shape)) in enumerate(
-            track(each, "plan + fit", total=len(objects), enabled=progress)):
-        for method, grasp, shape_est in (("baseline", base, obj.shape),
-                                         ("baseline_fitting", fit, fitted_shape),
-                                         *((m, g[k], "") for m, g in learned.items())):
-            rows.append({"object_id": obj.object_id, "shape": obj.shape, "yaw": float(yaw),
-                         "method": method, "grasp": grasp, "estimated_shape": shape_est})
-    return pd.DataFrame(rows)
+    processes (the same rows for any count)."""
+    return in_table_order([baseline_rows(objects, yaws, images, cam, fit_cfg, planner_cfg,
+                                         progress, workers),
+                           learned_rows(objects, yaws, learned)], objects)
 
 
 def approach_directions(grasps: np.ndarray) -> np.ndarray:
@@ -283,15 +274,21 @@ def gan_grasps(generator, images: np.ndarray, n: int, seed: int, keep: float = 1
 
 
 def evaluate_primitives(objects: list[PrimitiveObject], generator, params: Params,
-                        progress: bool = True, critic=None, success=None
+                        progress: bool = True, critic=None, success=None,
+                        baselines: PrimitiveBaselines | None = None
                         ) -> tuple[pd.DataFrame, dict]:
     """Per-trial records of every method on `objects`, and GAN diversity statistics. With
     `critic`, its pick of the GAN's samples and the success–coverage figures (`div["coverage"]`);
     with `success` (the success ranker, graspwgan.gan.success), its pick too, and the
-    coverage figures of its ranking. Params sections: evaluate_primitives, camera, fitting,
-    planner, simulation, hand, train.primitives."""
+    coverage figures of its ranking. `baselines`: the baselines' trials made beforehand (stage
+    baselines_primitives), checked to be of these objects and yaws; None simulates them here.
+    Params sections: evaluate_primitives, camera, fitting, planner, simulation, hand,
+    train.primitives."""
     cfg = params.evaluate_primitives
     yaws = object_yaws(len(objects), cfg.seed)
+    if baselines is None:
+        baselines = primitive_baselines(objects, params, progress)
+    check_primitive_baselines(baselines, objects, yaws, params)
     images = render_at_yaws(objects, yaws, params.camera)
     many = gan_grasps(generator, images, cfg.diversity_samples, cfg.seed + 1, cfg.latent_keep)
     learned = {"gan": gan_grasps(generator, images, 1, cfg.seed, cfg.latent_keep)[:, 0]}
@@ -302,14 +299,14 @@ def evaluate_primitives(objects: list[PrimitiveObject], generator, params: Param
         rankings["success"] = rank_samples(success, images, many)
     for name, scores in rankings.items():
         learned[RANKED_METHODS[name]] = many[np.arange(len(many)), scores.argmax(axis=1)]
-    trials = method_grasps(objects, yaws, images, learned, params.camera, params.fitting,
-                           params.planner, progress, params.simulation.workers)
-    records = simulate_table(trials, objects, params.simulation, params.hand, progress)
+    gan = simulate_table(learned_rows(objects, yaws, learned), objects, params.simulation,
+                         params.hand, progress)
+    records = in_table_order([baselines.trials, gan], objects)
     div = diversity(many)
     div["samples_per_object"] = cfg.diversity_samples
     if "critic" in rankings and cfg.coverage_objects > 0:
         div["coverage"] = coverage(objects, yaws, many, rankings, records, generator, params,
-                                   progress)
+                                   baselines.references, progress)
     return records, div
 
 
@@ -327,51 +324,45 @@ def sample_scores(critic, generator, images: np.ndarray, samples: np.ndarray, ha
                      for image, s in zip(images, samples, strict=True)])
 
 
-def coverage_subset(n_objects: int, n: int) -> np.ndarray:
-    """`n` test objects spread evenly over the split (which is ordered by shape)."""
-    return np.unique(np.linspace(0, n_objects - 1, min(n, n_objects)).round().astype(int))
-
-
-def reference_grasps(obj: PrimitiveObject, yaw: float, planner_cfg) -> np.ndarray:
-    """Every planner candidate of `obj` turned by `yaw`, (R, 11): its reference set."""
-    grasps = [c.grasp for c in candidate_grasps(obj, planner_cfg)]
-    if not grasps:
-        return np.zeros((0, GRASP_DIM))
-    return rotate_grasps_about_z(np.stack(grasps), yaw)
-
-
 def coverage_sets(objects: list[PrimitiveObject], yaws: np.ndarray, samples: np.ndarray,
-                  scores: np.ndarray, params: Params, progress: bool = True
+                  scores: np.ndarray, params: Params, progress: bool = True,
+                  references: pd.DataFrame | None = None
                   ) -> tuple[np.ndarray, list[ObjectSets]]:
     """The coverage subset's indices and, for each of its objects, the reference set and the
-    samples, all simulated, with the samples' `scores` (N, n) as the ranking."""
+    samples, all simulated, with the samples' `scores` (N, n) as the ranking. `references`:
+    the reference sets simulated beforehand (`PrimitiveBaselines.references`); None
+    simulates them here."""
     idx = coverage_subset(len(objects), params.evaluate_primitives.coverage_objects)
-    refs = [reference_grasps(objects[i], float(yaws[i]), params.planner) for i in idx]
-    jobs = [(i, g) for i, r in zip(idx, refs, strict=True) for g in r]
-    jobs += [(i, g) for i in idx for g in samples[i]]
-    sim = evaluate_trials([objects[i] for i, _ in jobs], np.stack([g for _, g in jobs]),
-                          np.array([yaws[i] for i, _ in jobs]), params.simulation, params.hand,
-                          progress=progress)
-    ok = sim["success"].to_numpy(dtype=bool)
-    n, start, sets = samples.shape[1], 0, []
-    n_ref = sum(len(r) for r in refs)
+    if references is None:
+        references = reference_rows(objects, yaws, params)
+        if len(references):
+            references = simulate_table(references, objects, params.simulation, params.hand,
+                                        progress)
+    sim = evaluate_trials([objects[i] for i in idx for _ in samples[i]],
+                          np.concatenate([samples[i] for i in idx]),
+                          np.repeat(yaws[idx], samples.shape[1]), params.simulation,
+                          params.hand, progress=progress)
+    ok = sim["success"].to_numpy(dtype=bool).reshape(len(idx), -1)
+    sets = []
     for j, i in enumerate(idx):
-        r = refs[j]
-        ref_ok, start = ok[start:start + len(r)], start + len(r)
-        lo = n_ref + j * n
-        sets.append(ObjectSets(r, ref_ok, samples[i], ok[lo:lo + n], scores[i]))
+        mine = references[references["object_id"] == objects[i].object_id]
+        ref = (np.stack(mine["grasp"].to_numpy()).astype(np.float64) if len(mine)
+               else np.zeros((0, GRASP_DIM)))
+        ref_ok = mine["success"].to_numpy(dtype=bool) if len(mine) else np.zeros(0, bool)
+        sets.append(ObjectSets(ref, ref_ok, samples[i], ok[j], scores[i]))
     return idx, sets
 
 
 def coverage(objects: list[PrimitiveObject], yaws: np.ndarray, samples: np.ndarray,
              rankings: dict[str, np.ndarray], records: pd.DataFrame, generator, params: Params,
-             progress: bool = True) -> dict:
+             references: pd.DataFrame | None = None, progress: bool = True) -> dict:
     """Success–coverage of the GAN's samples against each object's simulated planner
     candidates, ranked by the critic's scores (`rankings["critic"]`) and, with the prefix
     `ranked_`, by the success ranker's (`rankings["success"]`); and the coverage of the two
-    baselines' single grasps; on a subset."""
+    baselines' single grasps; on a subset. `references`: as `coverage_sets`."""
     cfg = params.evaluate_primitives
-    idx, sets = coverage_sets(objects, yaws, samples, rankings["critic"], params, progress)
+    idx, sets = coverage_sets(objects, yaws, samples, rankings["critic"], params, progress,
+                              references)
     points = np.asarray(generator.cfg.grasp_points, dtype=np.float64)
     out = coverage_metrics(sets, points, cfg.coverage_radius, cfg.coverage_angle_deg)
     if "success" in rankings:

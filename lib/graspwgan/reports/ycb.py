@@ -28,16 +28,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from graspwgan.baselines.fitted_planner import fitted_plans
 from graspwgan.baselines.gpd import point_cloud
 from graspwgan.baselines.ranker import RankerNet, predict
 from graspwgan.core.params import (
     CameraConfig,
     EvaluateYcbConfig,
-    FitConfig,
     GpdConfig,
     Params,
-    PlannerConfig,
 )
 from graspwgan.core.progress import track
 from graspwgan.core.threads import torch_threads
@@ -56,10 +53,17 @@ from graspwgan.reports.tables import (
     rate_cells,
     reason_counts,
 )
+from graspwgan.reports.ycb_baselines import (
+    YcbBaselines,
+    check_ycb_baselines,
+    ranked_top,
+    scene_yaws,
+    ycb_baselines,
+)
 from graspwgan.scene.depth import DepthRenderer
 from graspwgan.scene.spec import MeshObject
 from graspwgan.sim.engine import simulate_table
-from graspwgan.ycb.candidates import candidates_at_yaw, object_rng
+from graspwgan.ycb.candidates import object_rng
 
 METHODS = ("gan", "gan_critic", "gan_ranker", "discriminative", "fitted_planner")
 METHOD_NAMES = {"gan": "GAN", "gan_critic": "GAN, critic-ranked",
@@ -67,7 +71,6 @@ METHOD_NAMES = {"gan": "GAN", "gan_critic": "GAN, critic-ranked",
                 "discriminative": "Discriminative (GPD + ranker)",
                 "fitted_planner": "Planner with fitting (superquadric)"}
 PAPER = {"gan": 0.671, "discriminative": 0.6875}  # best of 5, Patzelt et al. 2019
-GPD_STREAM = 1  # object_rng stream of evaluation candidates (sample_ycb uses 0)
 
 
 @dataclass(frozen=True)
@@ -89,13 +92,6 @@ def load_ycb_gan(model_dir: Path, params: Params) -> YcbGan:
                   train is not None and train.symmetry == "half_turn")
 
 
-def scene_yaws(object_ids: list[str], cfg: EvaluateYcbConfig) -> list[tuple[str, int, float]]:
-    """(object, scene index, yaw) for every scene; yaws seeded per object."""
-    return [(oid, k, float(y)) for oid in object_ids
-            for k, y in enumerate(object_rng(cfg.seed, oid).uniform(-np.pi, np.pi,
-                                                                    cfg.yaws_per_object))]
-
-
 def gan_top(generator, image: np.ndarray, n: int, seed: int) -> np.ndarray:
     """(n, 11) one-hot GAN grasps for one depth image."""
     with torch_threads(1):
@@ -103,27 +99,16 @@ def gan_top(generator, image: np.ndarray, n: int, seed: int) -> np.ndarray:
     return types_to_one_hot(grasps)[0]
 
 
-def ranked_top(ranker: RankerNet, obj: MeshObject, yaw: float, image: np.ndarray, n: int,
-               cam: CameraConfig, gpd_cfg: GpdConfig, rng: np.random.Generator
-               ) -> tuple[np.ndarray, np.ndarray]:
-    """Sample-and-rank: the ranker's best `n` GPD candidates (grasps, P(success)), best first."""
-    grasps, _, _ = candidates_at_yaw(obj, yaw, cam, gpd_cfg, rng)
-    prob = predict(ranker, image, grasps)
-    order = np.argsort(-prob, kind="stable")[:n]
-    return grasps[order], prob[order]
-
-
-def scene_grasps(objects: list[MeshObject], gan: YcbGan, ranker: RankerNet,
-                 cfg: EvaluateYcbConfig, cam: CameraConfig, gpd_cfg: GpdConfig,
-                 fit_cfg: FitConfig, planner_cfg: PlannerConfig, progress: bool = True
-                 ) -> pd.DataFrame:
-    """One row per proposed grasp: method, object, scene, yaw, rank (0 = first), grasp."""
+def gan_scene_grasps(objects: list[MeshObject], gan: YcbGan, ranker: RankerNet,
+                     cfg: EvaluateYcbConfig, cam: CameraConfig, progress: bool = True
+                     ) -> pd.DataFrame:
+    """One row per grasp the GAN's methods propose in each scene: method, object, scene, yaw,
+    rank (0 = first), grasp."""
     by_id = {o.object_id: o for o in objects}
     renderer = DepthRenderer(cam)
     rows = []
     scenes = scene_yaws(list(by_id), cfg)
-    for oid, k, yaw in track(scenes, "evaluate_ycb grasps", total=len(scenes),
-                             enabled=progress):
+    for oid, k, yaw in track(scenes, "GAN grasps", total=len(scenes), enabled=progress):
         image = renderer.render_rotations(by_id[oid], np.array([yaw]))[0]
         seed = int(object_rng(cfg.seed, oid, k + 2).integers(2**31))
         sampled = gan_top(gan.generator, image, cfg.grasps, seed)
@@ -132,17 +117,28 @@ def scene_grasps(objects: list[MeshObject], gan: YcbGan, ranker: RankerNet,
             critic = critic_scores(gan.critic, gan.generator, image, pool, gan.half_turn)
         ranked = pool[np.argsort(-critic, kind="stable")[:cfg.grasps]]  # as critic_ranked
         by_ranker = pool[np.argsort(-predict(ranker, image, pool), kind="stable")[:cfg.grasps]]
-        disc, _ = ranked_top(ranker, by_id[oid], yaw, image, cfg.grasps, cam, gpd_cfg,
-                             object_rng(cfg.seed, oid, GPD_STREAM + 100 * k))
-        obj = by_id[oid]
-        fitted, _ = fitted_plans(image, oid, obj.mass, obj.friction, cam, fit_cfg, planner_cfg,
-                                 cfg.grasps)
         for method, grasps in (("gan", sampled), ("gan_critic", ranked),
-                               ("gan_ranker", by_ranker), ("discriminative", disc),
-                               ("fitted_planner", fitted)):
+                               ("gan_ranker", by_ranker)):
             rows += [{"method": method, "object_id": oid, "scene": k, "yaw": yaw, "rank": r,
                       "grasp": g} for r, g in enumerate(grasps)]
     return pd.DataFrame(rows, columns=["method", "object_id", "scene", "yaw", "rank", "grasp"])
+
+
+def in_scene_order(parts: list[pd.DataFrame], object_ids: list[str], cfg: EvaluateYcbConfig
+                   ) -> pd.DataFrame:
+    """The rows of `parts` as one table: scene by scene, methods in METHODS order, by rank; a
+    `trial` column renumbered as one call simulating the whole table numbers its trials
+    (graspwgan.reports.baselines)."""
+    rows = pd.concat([p for p in parts if len(p)], ignore_index=True)
+    position = {(o, k): i for i, (o, k, _) in enumerate(scene_yaws(object_ids, cfg))}
+    scene = np.array([position[key] for key in zip(rows["object_id"], rows["scene"],
+                                                    strict=True)], dtype=np.int64)
+    method = rows["method"].map(METHODS.index).to_numpy()
+    order = np.lexsort((rows["rank"].to_numpy(), method, scene))
+    rows = rows.iloc[order].reset_index(drop=True)
+    if "trial" in rows:
+        rows["trial"] = np.arange(len(rows), dtype=rows["trial"].dtype)
+    return rows
 
 
 def scene_outcomes(trials: pd.DataFrame, object_ids: list[str], cfg: EvaluateYcbConfig
@@ -167,14 +163,21 @@ def scene_outcomes(trials: pd.DataFrame, object_ids: list[str], cfg: EvaluateYcb
 
 
 def evaluate_ycb(objects: list[MeshObject], gan: YcbGan, ranker: RankerNet, params: Params,
-                 progress: bool = True) -> tuple[pd.DataFrame, pd.DataFrame]:
+                 progress: bool = True, baselines: YcbBaselines | None = None
+                 ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Simulated per-grasp records and per-scene outcomes of every method (params sections:
-    evaluate_ycb, camera, gpd, fitting, planner, simulation, hand)."""
+    evaluate_ycb, camera, gpd, fitting, planner, simulation, hand). `baselines`: the
+    baselines' trials made beforehand (stage baselines_ycb), checked to be of these scenes;
+    None simulates them here."""
     cfg = params.evaluate_ycb
-    proposed = scene_grasps(objects, gan, ranker, cfg, params.camera, params.gpd,
-                            params.fitting, params.planner, progress)
-    trials = simulate_table(proposed, objects, params.simulation, params.hand, progress)
-    return trials, scene_outcomes(trials, [o.object_id for o in objects], cfg)
+    ids = [o.object_id for o in objects]
+    if baselines is None:
+        baselines = ycb_baselines(objects, ranker, params, progress)
+    check_ycb_baselines(baselines, ids, cfg)
+    proposed = gan_scene_grasps(objects, gan, ranker, cfg, params.camera, progress)
+    gan_trials = simulate_table(proposed, objects, params.simulation, params.hand, progress)
+    trials = in_scene_order([gan_trials, baselines.trials], ids, cfg)
+    return trials, scene_outcomes(trials, ids, cfg)
 
 
 # -- timing --------------------------------------------------------------------------------
