@@ -234,6 +234,8 @@ stages:
 
   baselines_primitives:        # Table 1's baselines and coverage references: beside the training
     cmd: python -m stages.baselines_primitives
+    meta:
+      background: true         # graspwgan repro: at a low CPU priority (graspwgan.pipeline)
     deps:
       - stages/baselines_primitives.py
       - lib/graspwgan/__init__.py
@@ -257,6 +259,8 @@ stages:
 
   baselines_ycb:               # the YCB report's sample-and-rank and fitted planner: beside the training
     cmd: python -m stages.baselines_ycb
+    meta:
+      background: true
     deps:
       - stages/baselines_ycb.py
       - lib/graspwgan/__init__.py

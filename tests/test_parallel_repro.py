@@ -143,3 +143,21 @@ def alive(pid: int) -> bool:
     except ProcessLookupError:
         return False
     return Path(f"/proc/{pid}/stat").read_text().split()[2] not in ("Z", "X")
+
+
+def test_a_background_stage_runs_at_a_lower_priority(tmp_path: Path) -> None:
+    """`meta: {background: true}` stages (the baselines' trials) yield the cores to the stages
+    beside them: they and the processes they start run at nice BACKGROUND_NICE."""
+    from graspwgan.pipeline.parallel import BACKGROUND_NICE
+
+    def niceness(name: str) -> str:
+        return f"python -c \"import os; open('{name}.out', 'w').write(str(os.nice(0)))\""
+
+    cwd = project(tmp_path, {
+        "fg": {"cmd": niceness("fg"), "outs": ["fg.out"]},
+        "bg": {"cmd": niceness("bg"), "outs": ["bg.out"], "meta": {"background": True}},
+    })
+    done = graspwgan_repro(cwd, "--jobs", "2")
+    assert done.returncode == 0, done.stdout + done.stderr
+    fg, bg = (int((cwd / f"{n}.out").read_text()) for n in ("fg", "bg"))
+    assert bg == min(fg + BACKGROUND_NICE, 19)

@@ -9,6 +9,11 @@ every stage upstream of it has finished, at most `jobs` at a time. DVC records e
 what runs beside it (trials and trainings fix their worker and thread counts), so only the
 wall time changes.
 
+A stage marked `meta: {background: true}` in dvc.yaml runs at a lower CPU priority (nice
+`BACKGROUND_NICE`): its results are needed later than those of the stages beside it, so it
+takes the cores they leave idle instead of slowing them. The baselines' trials are such stages:
+run beside the one-thread training with two trial workers, they took a third of its core.
+
 Each stage writes its output to a log (`LOG_DIR/<stage>.log`). A failed stage stops new
 starts; the stages already running finish, as `make -j` does, and the command fails naming the
 stage and its log. Every `dvc` started here gets SIGTERM if this process dies.
@@ -31,11 +36,13 @@ from rich.table import Table
 
 from graspwgan.core.errors import GraspwganError
 from graspwgan.core.lifetime import PR_SET_PDEATHSIG
+from graspwgan.core.outputs import dvc_stages
 from graspwgan.core.progress import console, summary
 from graspwgan.pipeline.dag import Dag, read_dag
 
 LOG_DIR = Path(".dvc/tmp/repro")
 POLL_S = 0.2
+BACKGROUND_NICE = 10  # CFS weight 110 against 1024 at nice 0: about a tenth of a shared core
 DVC = (sys.executable, "-m", "dvc")
 
 
@@ -69,6 +76,18 @@ def _die_with_us() -> None:
         ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(signal.SIGTERM))
 
 
+def _in_background() -> None:
+    """`_die_with_us`, at nice `BACKGROUND_NICE` (inherited by the stage and its workers)."""
+    os.nice(BACKGROUND_NICE)
+    _die_with_us()
+
+
+def background_stages(cwd: Path) -> set[str]:
+    """The stages of `cwd`'s dvc.yaml marked `meta: {background: true}`."""
+    return {name for name, stage in dvc_stages(cwd / "dvc.yaml").items()
+            if (stage.get("meta") or {}).get("background") is True}
+
+
 def stage_env() -> dict[str, str]:
     """The environment of every stage: this interpreter's bin folder first on PATH, so the
     stages' `python -m stages.<name>` runs in this install's environment."""
@@ -77,15 +96,18 @@ def stage_env() -> dict[str, str]:
     return env
 
 
-def start(stage: str, cwd: Path, force: bool, env: dict[str, str]) -> Running:
-    """Start `dvc repro --single-item STAGE`, its output to the stage's log."""
+def start(stage: str, cwd: Path, force: bool, env: dict[str, str], background: bool = False
+          ) -> Running:
+    """Start `dvc repro --single-item STAGE`, its output to the stage's log; `background`: at
+    nice `BACKGROUND_NICE`."""
     log = cwd / LOG_DIR / f"{stage}.log"
     log.parent.mkdir(parents=True, exist_ok=True)
     args = [*DVC, "--wait-for-lock", "repro", "--single-item", *(["--force"] if force else []),
             stage]
     with log.open("w") as out:
         process = subprocess.Popen(args, cwd=cwd, stdout=out, stderr=subprocess.STDOUT,
-                                   stdin=subprocess.DEVNULL, env=env, preexec_fn=_die_with_us)
+                                   stdin=subprocess.DEVNULL, env=env,
+                                   preexec_fn=_in_background if background else _die_with_us)
     return Running(stage, process, time.monotonic(), log)
 
 
@@ -141,6 +163,7 @@ def run_dag(dag: Dag, jobs: int, cwd: Path, force: bool = False) -> list[StageRu
     """Run every stage of `dag`, each once its upstream stages have finished, `jobs` at a
     time; stop starting stages after a failure. Returns the stages' runs in finishing order."""
     env, running, results = stage_env(), [], []
+    background = background_stages(cwd)
     started: set[str] = set()
     done: set[str] = set()
     failed = False
@@ -150,7 +173,7 @@ def run_dag(dag: Dag, jobs: int, cwd: Path, force: bool = False) -> list[StageRu
             while True:
                 if not failed:
                     for stage in dag.ready(done, started)[:jobs - len(running)]:
-                        running.append(start(stage, cwd, force, env))
+                        running.append(start(stage, cwd, force, env, stage in background))
                         started.add(stage)
                 if not running:
                     break

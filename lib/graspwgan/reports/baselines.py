@@ -37,6 +37,7 @@ from graspwgan.sim.engine import simulate_table
 PRIMITIVE_BASELINES = ("baseline", "baseline_fitting")
 TRIALS, REFERENCES = "trials.parquet", "references.parquet"
 
+
 @dataclass(frozen=True)
 class PrimitiveBaselines:
     """Table 1's baseline trials and the coverage subset's simulated reference sets."""

@@ -9,7 +9,9 @@ drawn for the diversity figures ("gan_critic"); when the success ranker is given
 (graspwgan.gan.success), its pick of the same samples ("gan_ranked"). On a subset of the test
 objects (`evaluate_primitives.coverage_objects`) the GAN's many samples are also simulated and
 compared with every simulated planner candidate: the success–coverage figures of
-`graspwgan.reports.coverage`.
+`graspwgan.reports.coverage`. The baselines' trials and those planner candidates need no GAN:
+stage baselines_primitives simulates them beside the training (graspwgan.reports.baselines),
+and this module joins the GAN's trials to theirs.
 """
 
 from __future__ import annotations

@@ -13,6 +13,9 @@ test objects one yaw per object would give a handful of trials). In every scene:
 - fitted planner (not in the paper; Table 1's "Baseline with fitting"): the planner's top 5
   on the superquadric fitted to the same image.
 
+The last two need no GAN: stage baselines_ycb simulates them beside the training
+(graspwgan.reports.ycb_baselines), and this module joins the GAN's trials to theirs.
+
 Every grasp is simulated. A scene succeeds *best of 5* if any of its grasps lifts the object,
 and *top-1* if the first one does (the GAN's first sample, the ranker's best). A method that
 produced no grasp for a scene fails it. The time to produce 5 grasps for one object is measured
