@@ -93,12 +93,11 @@ def test_a_missing_baselines_folder_names_its_stage(tmp_path):
 
 
 @pytest.mark.slow
-def test_ycb_baselines_made_apart_give_the_records_of_one_call(tmp_path, camera):
+def test_ycb_baselines_made_apart_give_the_records_of_one_call(tmp_path, quick_ycb_objects):
     """The same for the YCB report, on two quick meshes at two yaws each."""
     from graspwgan.baselines.ranker import RankerNet
     from graspwgan.core.config import load_section
-    from graspwgan.core.params import PrepYcbConfig, RankerConfig
-    from graspwgan.objects.ycb import objects_from_table, prep_ycb
+    from graspwgan.core.params import RankerConfig
     from graspwgan.reports.ycb import YcbGan, evaluate_ycb
     from graspwgan.reports.ycb_baselines import (
         load_ycb_baselines,
@@ -106,11 +105,7 @@ def test_ycb_baselines_made_apart_give_the_records_of_one_call(tmp_path, camera)
         ycb_baselines,
     )
 
-    prep = dataclasses.replace(load_section(PARAMS, "prep_ycb", PrepYcbConfig),
-                               names=("007_tuna_fish_can", "018_plum"), max_objects=2,
-                               cache_dir=str(tmp_path / "cache"))
-    table, _ = prep_ycb(prep, tmp_path / "meshes", progress=False)
-    objects = objects_from_table(table, tmp_path / "meshes")
+    objects = quick_ycb_objects
     params = Params.load(PARAMS)
     params = dataclasses.replace(
         params, evaluate_ycb=dataclasses.replace(params.evaluate_ycb, yaws_per_object=2,
