@@ -216,6 +216,7 @@ stages:
       - lib/graspwgan/objects
       - lib/graspwgan/sim
       - lib/graspwgan/baselines
+      - lib/graspwgan/data
       - lib/graspwgan/gan
       - data/primitives/objects.parquet
       - models/primitives/generator.pt
@@ -227,6 +228,7 @@ stages:
       - hand
     outs:
       - models/success/primitives.pt
+      - models/success/hold.pt
       - data/evaluation/success_trials.parquet
     metrics:
       - reports/metrics/success.json:
@@ -297,12 +299,14 @@ stages:
       - lib/graspwgan/objects
       - lib/graspwgan/sim
       - lib/graspwgan/baselines
+      - lib/graspwgan/data
       - lib/graspwgan/gan
       - lib/graspwgan/reports
       - data/primitives/objects.parquet
       - models/primitives/generator.pt
       - models/primitives/critic.pt
       - models/success/primitives.pt
+      - models/success/hold.pt
       - data/evaluation/baselines_primitives
     params:
       - evaluate_primitives
@@ -370,10 +374,12 @@ stages:
       - lib/graspwgan/objects
       - lib/graspwgan/sim
       - lib/graspwgan/baselines
+      - lib/graspwgan/data
       - lib/graspwgan/gan
       - lib/graspwgan/reports
       - data/primitives/objects.parquet
       - models/primitives/generator.pt
+      - models/success/hold.pt
     params:
       - latent
       - sampling

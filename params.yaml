@@ -111,6 +111,15 @@ sampling:              # how every stage that samples the generator draws a gras
                        # training seeds and +2.7 on 3,000 fresh objects, protocol 1 -1.2 / -0.5,
                        # pooled AUC 0.727 / 0.699 (docs/gan.md, "The survival head at T = 0.7").
                        # type_temperature 0.5 and survival_weight 0 give the run before
+  hold_weight: 1.0     # then times each type's hold head P(the generator's grasp of it holds |
+                       # depth) ** this, renormalised (0: none): fitted by train_success on the
+                       # generator's simulated samples of the training objects, it draws less
+                       # of a type where its grasps fail. 1 fixed beforehand, not tuned: in
+                       # expectation on validation +0.6 / +0.3 points (seed 0), +0.8 / +0.5
+                       # (seed 1); Table 1's random sample -3.0 / -2.8 -> -1.5 / -1.3 against
+                       # the Baseline (seed 0), -1.2 / -2.3 -> -1.0 / -1.8 (seed 1); pooled AUC
+                       # 0.717 -> 0.710, 0.712 -> 0.687 (docs/gan.md, "A hold head"). Read by
+                       # evaluate_primitives and latent; the YCB generator has no hold head
 
 # The baselines' settings, shared by the stages that plan, fit or sample grasps.
 planner:               # hand-engineered planner (graspwgan.baselines.planner); palm-frame offsets in m

@@ -15,6 +15,9 @@ per-object differences' 95% interval, no further trials needed. The rules:
 - `gate:tau[/WAY]`: the draw WAY (default: the params') with every type whose survival head
   is below tau dropped, on the images where at least one type reaches tau (elsewhere the draw
   itself);
+- `hold:h[/WAY]`: the draw WAY (default: the params' without its hold head) times the hold
+  head's P(holds | depth) ** h, renormalised (`sampling.hold_weight`; the head of `--hold`,
+  train_success's); `params` includes the params' own hold weight;
 - `best`: the type of the highest s(type, object) under the pushes, ties to protocol 1: what
   no draw could beat, and optimistic, being chosen on the trials it is scored on;
 - `best-held-out`: the same type chosen on half the latent draws and scored on the other half
@@ -28,7 +31,7 @@ on a kept one without simulating again (the same params, model and objects):
 
     python benchmarks/bench_type_table.py [--objects validation|test] [--seeds 0 1 2 3] \\
         [--rules params 0.5:0.1,0.3,0.2,0.5:1 gate:0.5 best] [--model models/primitives] \\
-        [--save table.npz | --load table.npz] [--by-shape]
+        [--save table.npz | --load table.npz] [--by-shape] [--hold models/success/hold.pt]
 
 `--by-shape` adds, for the params' draw, each type's share, how often it holds and how often a
 held one survives the pushes, per shape, and the points of Table 1 it adds against drawing the
@@ -56,6 +59,7 @@ from bench_type_prior import (
 
 from graspwgan.core.grasp import GRASP_TYPES
 from graspwgan.core.params import Params
+from graspwgan.gan.holding import attach_hold_head
 from graspwgan.gan.networks import Generator
 from graspwgan.reports.tables import paired_difference
 from graspwgan.sim.engine import evaluate_trials
@@ -117,13 +121,38 @@ def held_out_best(table: np.ndarray, head: np.ndarray) -> np.ndarray:
     return (scores[0] + scores[1]) / 2
 
 
+def hold_outputs(generator: Generator, images: np.ndarray, path: Path) -> np.ndarray | None:
+    """(N, 4) the hold head's P(holds | depth) of each image, or None without the file."""
+    if not path.is_file():
+        return None
+    held = attach_hold_head(generator, path, 1.0)
+    depth = torch.from_numpy(images.reshape(len(images), -1).astype(np.float32))
+    with torch.inference_mode():
+        return held.hold(held.encode(depth)).numpy().astype(np.float64)
+
+
+def held_weighted(probs: np.ndarray, hold: np.ndarray | None, power: float) -> np.ndarray:
+    """probs times the hold head ** power, renormalised (power 0: probs itself)."""
+    if power == 0:
+        return probs
+    if hold is None:
+        raise SystemExit("a hold weight needs the hold head (--hold; stage train_success)")
+    scaled = probs * hold ** power
+    return scaled / scaled.sum(axis=1, keepdims=True)
+
+
 def rule_probs(rule: str, p: Params, head: np.ndarray, survival: np.ndarray | None,
-               table: np.ndarray) -> np.ndarray:
+               table: np.ndarray, hold: np.ndarray | None = None) -> np.ndarray:
     """(N, 4) the type distribution `rule` draws from (module docstring)."""
     if rule == "best":
         return best_types(table, head)
     if rule == "params":
-        return way_probs(head, survival, params_way(p))
+        return held_weighted(way_probs(head, survival, params_way(p)), hold,
+                             p.sampling.hold_weight)
+    if rule.startswith("hold:"):
+        power, _, way = rule.removeprefix("hold:").partition("/")
+        probs = way_probs(head, survival, parse_way(way) if way else params_way(p))
+        return held_weighted(probs, hold, float(power))
     if rule.startswith("gate:"):
         if survival is None:
             raise SystemExit(f"{rule}: needs a generator with a survival head")
@@ -187,7 +216,8 @@ def by_shape(objects: list, table: np.ndarray, q: np.ndarray) -> list[str]:
 
 
 def run(params: Path, model: Path, which: str, seeds: list[int], rules: list[str],
-        save: Path | None, load: Path | None, shapes: bool = False) -> None:
+        save: Path | None, load: Path | None, shapes: bool = False,
+        hold_path: Path = Path("models/success/hold.pt")) -> None:
     """Simulate (or load) the table, then print one line per rule (module docstring)."""
     start = time.perf_counter()
     p, generator, objects, yaws, images = typed_scenes(params, model, which)
@@ -200,6 +230,7 @@ def run(params: Path, model: Path, which: str, seeds: list[int], rules: list[str
         base = base_trials[list(PROTOCOLS)].to_numpy(dtype=float)
         table = type_table(generator, objects, yaws, images, seeds, p)
     head, survival = head_outputs(generator, images)
+    hold = hold_outputs(generator, images, hold_path)
     if save is not None:
         np.savez(save, table=table, base=base, head=head,
                  survival=np.full_like(head, np.nan) if survival is None else survival)
@@ -209,11 +240,11 @@ def run(params: Path, model: Path, which: str, seeds: list[int], rules: list[str
         if rule == "best-held-out":
             print(report(rule, best_types(table, head), table, base, held_out_best(table, head)))
         else:
-            print(report(rule, rule_probs(rule, p, head, survival, table), table, base))
+            print(report(rule, rule_probs(rule, p, head, survival, table, hold), table, base))
     if shapes:
         print("the params' draw by shape and type (points: protocol 1 / with the pushes):")
         print("\n".join(by_shape(objects, table, rule_probs("params", p, head, survival,
-                                                           table))))
+                                                           table, hold))))
     trials = 0 if load is not None else len(objects) * (1 + 4 * len(seeds))
     print(f"{trials} trials in {time.perf_counter() - start:.0f} s")
 
@@ -230,9 +261,12 @@ def main() -> None:
     parser.add_argument("--by-shape", action="store_true",
                         help="also each type's share, hold and survival by shape, and the "
                              "points it adds against the other types, for the params' draw")
+    parser.add_argument("--hold", type=Path, default=Path("models/success/hold.pt"),
+                        help="the hold head (stage train_success) for `hold:` rules and a "
+                             "params draw with sampling.hold_weight")
     args = parser.parse_args()
     run(args.params, args.model, args.objects, args.seeds, args.rules, args.save, args.load,
-        args.by_shape)
+        args.by_shape, args.hold)
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ from graspwgan.core.atomic import write_json, write_parquet, write_text
 from graspwgan.core.params import Params
 from graspwgan.core.progress import summary
 from graspwgan.core.runner import run_app
+from graspwgan.gan.holding import attach_hold_head
 from graspwgan.gan.sampling import load_critic, load_generator
 from graspwgan.objects.datasets import load_split
 from graspwgan.reports.baselines import load_primitive_baselines
@@ -29,10 +30,12 @@ app = typer.Typer(add_completion=False)
 @app.command(help=__doc__)
 def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitives"),
          success: Path = Path("models/success/primitives.pt"),
+         hold: Path = Path("models/success/hold.pt"),
          baselines: Path = Path("data/evaluation/baselines_primitives"),
          reports: Path = Path("reports")) -> None:
     p = Params.load(params)
-    generator, _ = load_generator(model, sampling=p.sampling)
+    generator = attach_hold_head(load_generator(model, sampling=p.sampling)[0], hold,
+                                 p.sampling.hold_weight)
     made = load_primitive_baselines(baselines)
     objects = load_split("primitives", "test")
     with trial_engine(p.engine):

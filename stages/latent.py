@@ -11,6 +11,7 @@ from graspwgan.core.atomic import write_json
 from graspwgan.core.params import Params
 from graspwgan.core.progress import summary
 from graspwgan.core.runner import run_app
+from graspwgan.gan.holding import attach_hold_head
 from graspwgan.gan.sampling import load_generator
 from graspwgan.objects.datasets import load_split
 from graspwgan.reports.latent import latent_study
@@ -21,9 +22,10 @@ app = typer.Typer(add_completion=False)
 
 @app.command(help=__doc__)
 def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitives"),
-         reports: Path = Path("reports")) -> None:
+         hold: Path = Path("models/success/hold.pt"), reports: Path = Path("reports")) -> None:
     p = Params.load(params)
-    generator, _ = load_generator(model, sampling=p.sampling)
+    generator = attach_hold_head(load_generator(model, sampling=p.sampling)[0], hold,
+                                 p.sampling.hold_weight)
     objects = load_split("primitives", "test")
     fig_dir = reports / "figures" / "latent"
     fig_dir.mkdir(parents=True, exist_ok=True)

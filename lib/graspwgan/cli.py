@@ -251,6 +251,13 @@ def sample(
         min=0.0, help="Survival head: then weight each type by its P(survives the pushes | "
                       "depth) ** this, as params.yaml `sampling.survival_weight` (the stages' "
                       "1; 0: none; ignored by a generator without the head).")] = 1.0,
+    hold: Annotated[Path | None, typer.Option(
+        help="Hold head (train_success's models/success/hold.pt, for models/primitives): then "
+             "weight each type by its P(holds | depth) ** --hold-weight, as the stages do.")]
+        = None,
+    hold_weight: Annotated[float, typer.Option(
+        min=0.0, help="With --hold: the power of the hold head, as params.yaml "
+                      "`sampling.hold_weight` (the stages' 1).")] = 1.0,
 ) -> None:
     """Print grasps sampled from a trained generator for the given depth image(s)."""
     weights = _floats(type_weights, 4, "--type-weights")
@@ -258,6 +265,7 @@ def sample(
         raise typer.BadParameter(f"{type_weights!r}: every weight must be > 0",
                                  param_hint="--type-weights")
     from graspwgan.core.params import SamplingConfig
+    from graspwgan.gan.holding import attach_hold_head
     from graspwgan.gan.sampling import (
         format_grasps,
         load_depth_file,
@@ -268,6 +276,8 @@ def sample(
 
     generator, _ = load_generator(model, sampling=SamplingConfig(type_temperature, weights,
                                                                  survival_weight))
+    if hold is not None:
+        generator = attach_hold_head(generator, hold, hold_weight)
     images = load_depth_file(depth, generator.depth_range)
     grasps = sample_grasps(generator, images, n, seed=seed)
     typer.echo(format_grasps(grasps if soft else types_to_one_hot(grasps), format.value),

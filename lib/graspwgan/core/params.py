@@ -498,13 +498,16 @@ class SamplingConfig:
     `GRASP_TYPES` order) laid on every image's distribution, equal weights none (docs/gan.md,
     "A type prior at sampling"). Then, where the generator has a survival head
     (`train.<dataset>.survival_head`), times each type's P(survives the pushes | depth) **
-    survival_weight (0: none; docs/gan.md, "A survival head"). A generator without a type head
-    ignores all three, one without a survival head the last."""
+    survival_weight (0: none; docs/gan.md, "A survival head"), and times each type's P(the
+    generator's grasp of it holds | depth) ** hold_weight, the hold head that train_success
+    fits on the generator's simulated samples (0: none; graspwgan.gan.holding). A generator
+    without a type head ignores all four, one without a survival head survival_weight."""
 
     type_temperature: float = field(default=1.0, metadata=bounded(gt=0))
     type_weights: tuple[float, ...] = field(default=(1.0, 1.0, 1.0, 1.0),
                                             metadata=bounded(gt=0, length=4))
     survival_weight: float = field(default=0.0, metadata=bounded(ge=0))
+    hold_weight: float = field(default=0.0, metadata=bounded(ge=0))
 
 
 @dataclass(frozen=True)

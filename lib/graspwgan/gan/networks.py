@@ -195,7 +195,8 @@ def survival_weighted(probs: torch.Tensor, survival: torch.Tensor, power: float
                       ) -> torch.Tensor:
     """probs (N, K) times each class's survival (N, K) ** power, renormalised
     (`sampling.survival_weight`): per image, a class whose grasps survive the pushes more
-    often gains on one whose grasps fail them; power 0 returns `probs` itself."""
+    often gains on one whose grasps fail them; power 0 returns `probs` itself. The hold head
+    weighs the draw the same way (`sampling.hold_weight`)."""
     if power == 0:
         return probs
     scaled = probs * survival ** power
@@ -227,9 +228,11 @@ class Generator(nn.Module):
         self.out = nn.Linear(sizes[-1], GRASP_DIM - n_types if typed else GRASP_DIM)
         self.type_head = nn.Linear(cfg.depth_features, n_types) if typed else None
         self.survival_head: nn.Linear | None = None  # graspwgan.gan.survival fits it
+        self.hold_head: nn.Linear | None = None  # graspwgan.gan.holding fits it (train_success)
         self.type_temperature = 1.0  # sampling's sharpening of p(type | depth): not trained
         self.type_weights = (1.0,) * n_types  # sampling's prior over the types: not trained
         self.survival_weight = 0.0  # sampling's power of the survival head: not trained
+        self.hold_weight = 0.0  # sampling's power of the hold head: not trained
 
     def encode(self, depth: torch.Tensor) -> torch.Tensor:
         return self.encoder(depth)
@@ -247,15 +250,25 @@ class Generator(nn.Module):
                               "pushes outcome, or train.<dataset>.survival_head was false)")
         return torch.sigmoid(self.survival_head(features))
 
+    def hold(self, features: torch.Tensor) -> torch.Tensor:
+        """(N, 4) each type's P(a grasp this generator places of it holds | depth)."""
+        if self.hold_head is None:
+            raise ConfigError("this generator has no hold head (fitted by train_success: "
+                              "graspwgan.gan.holding.attach_hold_head)")
+        return torch.sigmoid(self.hold_head(features))
+
     def sampling_probs(self, features: torch.Tensor) -> torch.Tensor:
         """The distribution sampling draws types from: `tempered` at `type_temperature`,
         `weighted` by `type_weights`, then `survival_weighted` at `survival_weight` where the
-        generator has a survival head and the weight is not 0."""
+        generator has a survival head and the weight is not 0, and so again by the hold head
+        at `hold_weight` where it has one."""
         probs = weighted(tempered(self.type_probs(features), self.type_temperature),
                          self.type_weights)
-        if self.survival_head is None or self.survival_weight == 0:
-            return probs
-        return survival_weighted(probs, self.survival(features), self.survival_weight)
+        if self.survival_head is not None and self.survival_weight != 0:
+            probs = survival_weighted(probs, self.survival(features), self.survival_weight)
+        if self.hold_head is not None and self.hold_weight != 0:
+            probs = survival_weighted(probs, self.hold(features), self.hold_weight)
+        return probs
 
     def decode(self, z: torch.Tensor, features: torch.Tensor) -> torch.Tensor:
         if self.type_head is None:
