@@ -34,6 +34,8 @@ train:
     lr_decay: none
     ema_decay: 0.0
     init_from: ""
+sampling:
+  latents: uniform       # an image's latents drawn independently
 model:
   type_from: latent      # the generator's softmax picks the type (no type head then)
   # the networks place the palm origin itself, not a grasp point of each type's fingers

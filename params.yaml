@@ -120,6 +120,12 @@ sampling:              # how every stage that samples the generator draws a gras
                        # the Baseline (seed 0), -1.2 / -2.3 -> -1.0 / -1.8 (seed 1); pooled AUC
                        # 0.717 -> 0.710, 0.712 -> 0.687 (docs/gan.md, "A hold head"). Read by
                        # evaluate_primitives and latent; the YCB generator has no hold head
+  latents: stratified  # an image's n latents: uniform (independent, the paper's) | stratified
+                       # (a Latin hypercube: each latent alone uniform, so one grasp is drawn
+                       # as before, but n of them spread over z and its type bands). Coverage
+                       # study, committed networks, three latent seeds: pooled AUC 0.707 ->
+                       # 0.727 on average (+0.017, +0.048, -0.005), coverage@32 72.2 -> 74.1%
+                       # (docs/gan.md, "Stratified latents")
 
 # The baselines' settings, shared by the stages that plan, fit or sample grasps.
 planner:               # hand-engineered planner (graspwgan.baselines.planner); palm-frame offsets in m

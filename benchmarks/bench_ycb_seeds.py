@@ -7,7 +7,11 @@ networks as the stage, only `train.ycb.seed` changed) into `--work`; seed 0 is t
 `models/ycb`. Every GAN and the discriminative baseline are then judged on the same
 `--yaws` scenes per test object, drawn with `--scene-seed` (evaluate_ycb's scenes use seed 0):
 
-    python benchmarks/bench_ycb_seeds.py [--seeds 1 2] [--yaws 24] [--scene-seed 1]
+    python benchmarks/bench_ycb_seeds.py [--seeds 1 2] [--yaws 24] [--scene-seed 1] \\
+        [--latents uniform stratified]
+
+`--latents` judges every GAN with each of the given latent draws (`sampling.latents`) on the
+same scenes and seeds, paired; without it, the params' draw.
 
 Run after `dvc repro evaluate_ycb`; about 15 minutes on 2 cores.
 """
@@ -81,6 +85,8 @@ def main() -> None:
     ap.add_argument("--yaws", type=int, default=24, help="scenes per test object")
     ap.add_argument("--scene-seed", type=int, default=1)
     ap.add_argument("--work", default="models/seeds", help="where the extra GANs are trained")
+    ap.add_argument("--latents", nargs="*", choices=("uniform", "stratified"),
+                    help="latent draws to judge (default: the params')")
     args = ap.parse_args()
     params = Params.load(args.params)
     dirs = {"seed 0": Path("models/ycb")}
@@ -89,8 +95,10 @@ def main() -> None:
     params = dataclasses.replace(params, evaluate_ycb=dataclasses.replace(
         params.evaluate_ycb, seed=args.scene_seed, yaws_per_object=args.yaws))
     objects = load_split("ycb", "test")
-    generators = {name: load_generator(d, sampling=params.sampling)[0]  # as evaluate_ycb
-                  for name, d in dirs.items()}
+    draws = args.latents or [params.sampling.latents]
+    generators = {f"{name} {draw}" if len(draws) > 1 else name: load_generator(  # as evaluate_ycb
+        d, sampling=dataclasses.replace(params.sampling, latents=draw))[0]
+        for draw in draws for name, d in dirs.items()}
     proposed = proposals(params, objects, generators, load_ranker("models/ranker.pt"))
     trials = simulate_table(proposed, objects, params.simulation, params.hand, progress=True)
     rates = {}
@@ -100,10 +108,13 @@ def main() -> None:
         rates[method] = ok.mean()
         print(f"{method:>14}: best of {params.evaluate_ycb.grasps} {100 * ok.mean():.1f}% "
               f"({int(ok.sum())}/{len(ok)}; {100 * lo:.1f}-{100 * hi:.1f})")
-    gan_mean = np.mean([rates[m] for m in generators])
-    lead = gan_mean - rates["discriminative"]
-    print(f"GAN mean over {len(generators)} seeds {100 * gan_mean:.1f}%, discriminative "
-          f"{100 * rates['discriminative']:.1f}%: lead {100 * lead:+.1f} points (goal +3)")
+    for draw in draws:
+        mine = [m for m in generators if len(draws) == 1 or m.endswith(f" {draw}")]
+        gan_mean = np.mean([rates[m] for m in mine])
+        lead = gan_mean - rates["discriminative"]
+        print(f"GAN ({draw} latents) mean over {len(mine)} seeds {100 * gan_mean:.1f}%, "
+              f"discriminative {100 * rates['discriminative']:.1f}%: lead {100 * lead:+.1f} "
+              "points (goal +3)")
 
 
 if __name__ == "__main__":

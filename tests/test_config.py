@@ -130,6 +130,7 @@ def test_the_paper_recipe_profile_is_the_papers_loss_and_labels(tmp_path):
     assert params.label_ycb.planned_top_k == 0
     assert (params.label_primitives.selection, params.label_primitives.top_k) == ("rank", 2)
     assert all(p == (0.0, 0.0, 0.0) for p in params.model.grasp_points)
+    assert params.sampling.latents == "uniform"
 
 
 def test_the_paper_modes_profile_changes_sizes_not_the_recipe(tmp_path):

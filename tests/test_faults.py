@@ -192,6 +192,8 @@ def test_sample_takes_a_good_depth_image(tmp_path, generator_dir):
     (["simulate", "--shape", "banana"], "'banana' is not one of 'box', 'cylinder', 'sphere'"),
     (["simulate", "--size", "0.05"], "'--size' requires 3 arguments"),
     (["nosuch"], "No such command 'nosuch'"),
+    (["sample", "--model", "m", "--depth", "d.npy", "--latents", "sobol"],
+     "'sobol' is not one of 'uniform', 'stratified'"),
 ])
 def test_a_usage_error_is_one_line_and_exit_2(tmp_path, args, words):
     (tmp_path / "params.yaml").write_text(PARAMS.read_text())

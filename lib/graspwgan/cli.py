@@ -32,6 +32,13 @@ class Format(StrEnum):
     csv = "csv"
 
 
+class Latents(StrEnum):
+    """How an image's n latents are drawn (params.yaml `sampling.latents`)."""
+
+    uniform = "uniform"
+    stratified = "stratified"
+
+
 class View(StrEnum):
     """Which views a trial picture shows (graspwgan.reports.render): rows of the picture."""
 
@@ -258,6 +265,10 @@ def sample(
     hold_weight: Annotated[float, typer.Option(
         min=0.0, help="With --hold: the power of the hold head, as params.yaml "
                       "`sampling.hold_weight` (the stages' 1).")] = 1.0,
+    latents: Annotated[Latents, typer.Option(
+        help="An image's n latents independent (uniform) or a Latin hypercube (stratified: "
+             "each still uniform, together spread over z), as params.yaml "
+             "`sampling.latents` (the stages' stratified).")] = Latents.stratified,
 ) -> None:
     """Print grasps sampled from a trained generator for the given depth image(s)."""
     weights = _floats(type_weights, 4, "--type-weights")
@@ -274,8 +285,8 @@ def sample(
         types_to_one_hot,
     )
 
-    generator, _ = load_generator(model, sampling=SamplingConfig(type_temperature, weights,
-                                                                 survival_weight))
+    generator, _ = load_generator(model, sampling=SamplingConfig(
+        type_temperature, weights, survival_weight, latents=latents.value))
     if hold is not None:
         generator = attach_hold_head(generator, hold, hold_weight)
     images = load_depth_file(depth, generator.depth_range)

@@ -501,13 +501,17 @@ class SamplingConfig:
     survival_weight (0: none; docs/gan.md, "A survival head"), and times each type's P(the
     generator's grasp of it holds | depth) ** hold_weight, the hold head that train_success
     fits on the generator's simulated samples (0: none; graspwgan.gan.holding). A generator
-    without a type head ignores all four, one without a survival head survival_weight."""
+    without a type head ignores all four, one without a survival head survival_weight.
+    `latents`: an image's n latents drawn independently (`uniform`, the paper's) or as a Latin
+    hypercube (`stratified`, graspwgan.gan.sampling.stratified): each alone uniform, together
+    spread over the latent square and its type bands."""
 
     type_temperature: float = field(default=1.0, metadata=bounded(gt=0))
     type_weights: tuple[float, ...] = field(default=(1.0, 1.0, 1.0, 1.0),
                                             metadata=bounded(gt=0, length=4))
     survival_weight: float = field(default=0.0, metadata=bounded(ge=0))
     hold_weight: float = field(default=0.0, metadata=bounded(ge=0))
+    latents: Literal["uniform", "stratified"] = "uniform"
 
 
 @dataclass(frozen=True)

@@ -2,19 +2,19 @@
 
 The type head learns the label sets' type histogram, and the survival head whether a held
 grasp of a type survives the pushes; neither says whether the generator's own grasp of a type
-holds at all. On a box that no side wrap fits (too deep along the approach, `planner`'s
-bounds) the labels hold no wrap, yet the type head, which learnt its wraps on cylinders, gives
-one some probability, the prior and the survival head raise it, and the wrap drawn there
-fails: 20 of the 31 wraps of Table 1's random sample on test boxes (docs/gan.md, "A hold
-head"). Stage train_success already simulates the generator's own samples of every training
-object, the outcome of each type's grasp on each image; after it, a linear head on the
-generator's frozen depth features learns each type's P(holds | depth) from them (four
-logits, each sample teaching its own type's, a logistic regression per type, as the survival
-head: `graspwgan.gan.survival.fit_head`). Sampling multiplies each type's probability by its
+holds at all: 20 of the 31 wraps of Table 1's random sample on test boxes failed, and 31 of
+its 100 on cylinders, though the prior and the survival head favour the wrap. Stage
+train_success already simulates the generator's own samples of every training object, the
+outcome of each type's grasp on each image; after it, a linear head on the generator's frozen
+depth features learns each type's P(holds | depth) from them (four logits, each sample
+teaching its own type's, a logistic regression per type, as the survival head:
+`graspwgan.gan.survival.fit_head`). Sampling multiplies each type's probability by its
 hold ** `sampling.hold_weight` (`networks.survival_weighted`).
 
 Only the type draw moves: the generator's weights, and every grasp it places for a given
-type, stay as trained. The fit is convex, full-batch and starts from zeros: no randomness.
+type, stay as trained. Measured (docs/gan.md, "A hold head"), it draws fewer of the failing
+wraps on cylinders; the boxes' wraps barely move. The fit is convex, full-batch and starts
+from zeros: no randomness.
 """
 
 from __future__ import annotations
@@ -31,10 +31,9 @@ from graspwgan.core.errors import InputFileError
 from graspwgan.core.grasp import GRASP_TYPES, TYPE
 from graspwgan.gan.networks import Generator
 from graspwgan.gan.success import SampleTrials, held_out_objects
-from graspwgan.gan.survival import fit_head
+from graspwgan.gan.survival import encoded, fit_head
 
 HOLD_FORMAT = "graspwgan.hold_head/1"
-ENCODE_ROWS = 4096  # images per encoder pass
 
 
 @torch.no_grad()
@@ -45,9 +44,9 @@ def hold_rows(generator: Generator, images: np.ndarray, scene: np.ndarray, grasp
     generator.eval()
     depth = torch.from_numpy(np.ascontiguousarray(images, dtype=np.float32).reshape(
         len(images), -1))
-    encoded = torch.cat([generator.encode(chunk) for chunk in depth.split(ENCODE_ROWS)])
+    features = encoded(generator, depth)
     types = torch.from_numpy(np.argmax(np.asarray(grasps)[:, TYPE], axis=1).astype(np.int64))
-    return (encoded[torch.from_numpy(np.array(scene, np.int64))], types,
+    return (features[torch.from_numpy(np.array(scene, np.int64))], types,
             torch.from_numpy(np.array(held, np.float32)))
 
 

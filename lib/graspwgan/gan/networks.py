@@ -233,6 +233,7 @@ class Generator(nn.Module):
         self.type_weights = (1.0,) * n_types  # sampling's prior over the types: not trained
         self.survival_weight = 0.0  # sampling's power of the survival head: not trained
         self.hold_weight = 0.0  # sampling's power of the hold head: not trained
+        self.latent_draw = "uniform"  # sampling's draw of an image's n latents (`sampling.latents`)
 
     def encode(self, depth: torch.Tensor) -> torch.Tensor:
         return self.encoder(depth)

@@ -67,6 +67,7 @@ def load_generator(model_dir: str | Path, inference: bool = True,
     generator.type_temperature = sampling.type_temperature
     generator.type_weights = tuple(float(w) for w in sampling.type_weights)
     generator.survival_weight = sampling.survival_weight
+    generator.latent_draw = sampling.latents
     return (inference_form(generator) if inference else generator), payload["config"]
 
 
@@ -125,11 +126,16 @@ def _depth_tensor(depth_images: np.ndarray) -> torch.Tensor:
     return torch.from_numpy(np.ascontiguousarray(depth))
 
 
-def _latents(b: int, n: int, dim: int, seed: int | None, z: np.ndarray | None) -> torch.Tensor:
-    """(B, n, dim) latents: given explicitly (shared (n, dim) or per image), or U[-1,1] seeded."""
+def _latents(b: int, n: int, dim: int, seed: int | None, z: np.ndarray | None,
+             draw: str = "uniform") -> torch.Tensor:
+    """(B, n, dim) latents: given explicitly (shared (n, dim) or per image), or U[-1,1] seeded,
+    each image's n independent (`draw` "uniform") or `stratified`."""
     if z is None:
         rng = torch.Generator().manual_seed(0 if seed is None else seed)
-        return torch.rand(b, n, dim, generator=rng) * 2.0 - 1.0
+        u = torch.rand(b, n, dim, generator=rng)
+        if draw == "stratified":
+            u = stratified(u, rng)
+        return u * 2.0 - 1.0
     zt = torch.as_tensor(np.asarray(z, dtype=np.float32))
     if zt.ndim == 2:
         zt = zt.expand(b, *zt.shape)
@@ -137,6 +143,22 @@ def _latents(b: int, n: int, dim: int, seed: int | None, z: np.ndarray | None) -
         raise ValueError(f"z must have shape ({n}, {dim}) or ({b}, {n}, {dim}), got "
                          f"{tuple(zt.shape)}")
     return zt
+
+
+def stratified(u: torch.Tensor, rng: torch.Generator) -> torch.Tensor:
+    """(B, n, dim) uniforms on [0, 1) made a Latin hypercube per image: along each latent axis
+    the n samples fall one in each of n equal strata, in a random order (McKay, Beckman and
+    Conover 1979), u's place within its stratum. Each sample alone is still U[0, 1)^dim, so a
+    single grasp is drawn as from `torch.rand`, and with n = 1 it is `u` itself; but an image's
+    n samples spread over the latent square instead of clumping. Along z_1, whose quantile is
+    the grasp type (`networks.quantile_types`), a type of probability p gets less than two
+    away from n p of the samples instead of a binomial count: one of p >= 2 / n is always
+    drawn, and the pose latents of a type spread over its band."""
+    n = u.shape[1]
+    if n == 1:
+        return u
+    strata = torch.argsort(torch.rand(u.shape, generator=rng), dim=1, stable=True)
+    return (strata + u) / n
 
 
 def load_depth_file(path: str | Path, depth_range: DepthRange) -> np.ndarray:
@@ -174,7 +196,9 @@ def sample_grasps(generator: Generator, depth_images: np.ndarray, n_per_image: i
                   device: str | torch.device = "cpu", keep: float = 1.0) -> np.ndarray:
     """Grasps (B, n, 11) in the contract form (metres, unit q with qw >= 0, type softmax).
 
-    `depth_images` are in metres. Without `z`, latents are U[-1,1]^latent_dim from `seed`;
+    `depth_images` are in metres. Without `z`, latents are U[-1,1]^latent_dim from `seed`
+    (each image's n of them a Latin hypercube where the generator's `latent_draw` is
+    "stratified", `sampling.latents`);
     with `z` ((n, latent_dim) shared by all images, or (B, n, latent_dim)), `n_per_image` is
     taken from it — e.g. a latent grid for the paper's Fig. 3. The grasps come back in the world
     frame: turned by each image's heading when the generator has one (`train.<dataset>.frame`).
@@ -192,7 +216,8 @@ def sample_grasps(generator: Generator, depth_images: np.ndarray, n_per_image: i
     generator = generator.to(device).eval()
     with torch.inference_mode():
         encoded = generator.encode(depth.to(device))
-    drawn = _latents(len(depth), n if z is not None else pool_size(n, keep), dim, seed, z)
+    drawn = _latents(len(depth), n if z is not None else pool_size(n, keep), dim, seed, z,
+                     generator.latent_draw)
     latents = steady_latents(generator, encoded, drawn.to(device), n).reshape(-1, dim).cpu()
     heading = torch.from_numpy(generator.frame.headings(depth.numpy())).repeat_interleave(n)
     turn = generator.frame.kind != "world"

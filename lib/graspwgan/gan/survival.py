@@ -61,10 +61,16 @@ def survival_rows(generator: Generator, data: ShardDataset
         arrays = read_shard_arrays(path)
         pushed = arrays["pushes"] != PUSHES_UNKNOWN
         depth = torch.from_numpy(np.ascontiguousarray(arrays["depth"][pushed])).to(device)
-        features += [generator.encode(chunk) for chunk in depth.split(ENCODE_ROWS)]
+        features.append(encoded(generator, depth))
         types.append(torch.from_numpy(arrays["grasp_type"][pushed].astype(np.int64)))
         survived.append(torch.from_numpy(arrays["pushes"][pushed] == 1).float())
     return torch.cat(features), torch.cat(types).to(device), torch.cat(survived).to(device)
+
+
+def encoded(generator: Generator, depth: torch.Tensor) -> torch.Tensor:
+    """(N, F) the generator's depth features of (N, 1024) images, `ENCODE_ROWS` at a time
+    (bounded memory for any N)."""
+    return torch.cat([generator.encode(chunk) for chunk in depth.split(ENCODE_ROWS)])
 
 
 def fit_head(features: torch.Tensor, types: torch.Tensor, survived: torch.Tensor) -> nn.Linear:

@@ -42,6 +42,7 @@ from graspwgan.reports.tables import (
     paired_difference,
     rate_cells,
     reason_counts,
+    rows_in_order,
 )
 from graspwgan.scene.depth import object_yaws, render_at_yaws
 from graspwgan.scene.spec import PrimitiveObject
@@ -71,16 +72,10 @@ def learned_rows(objects: list[PrimitiveObject], yaws: np.ndarray,
 
 def in_table_order(parts: list[pd.DataFrame], objects: list[PrimitiveObject]) -> pd.DataFrame:
     """The rows of `parts` as one table: object by object in the split's order, methods in
-    METHODS order; a `trial` column renumbered as one call simulating the whole table numbers
-    its trials (graspwgan.reports.baselines)."""
-    rows = pd.concat([p for p in parts if len(p)], ignore_index=True)
+    METHODS order, trials renumbered (`tables.rows_in_order`)."""
     position = {o.object_id: k for k, o in enumerate(objects)}
-    key = (rows["object_id"].map(position).to_numpy() * len(METHODS)
-           + rows["method"].map(METHODS.index).to_numpy())
-    rows = rows.iloc[np.argsort(key, kind="stable")].reset_index(drop=True)
-    if "trial" in rows:
-        rows["trial"] = np.arange(len(rows), dtype=rows["trial"].dtype)
-    return rows
+    return rows_in_order(parts, lambda rows: (rows["object_id"].map(position).to_numpy(),
+                                              rows["method"].map(METHODS.index).to_numpy()))
 
 
 def method_grasps(objects: list[PrimitiveObject], yaws: np.ndarray, images: np.ndarray,

@@ -6,6 +6,8 @@ trials per cell the normal approximation is poor near 0% and 100%, Wilson's is n
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pandas as pd
 
@@ -117,3 +119,16 @@ def reason_counts(records: pd.DataFrame, column: str) -> pd.DataFrame:
     """Failure reasons (and successes) counted per value of `column`."""
     outcome = records["reason"].where(~records["success"], "success")
     return pd.crosstab(outcome, records[column])
+
+
+def rows_in_order(parts: list[pd.DataFrame],
+                  key_of: Callable[[pd.DataFrame], tuple[np.ndarray, ...]]) -> pd.DataFrame:
+    """The rows of `parts` as one table sorted by `key_of(rows)`, a tuple of integer keys,
+    first key first (a stable sort, ties kept in their order); a `trial` column renumbered as
+    one call simulating the whole table numbers its trials (graspwgan.reports.baselines)."""
+    rows = pd.concat([p for p in parts if len(p)], ignore_index=True)
+    order = np.lexsort(tuple(reversed(key_of(rows))))
+    rows = rows.iloc[order].reset_index(drop=True)
+    if "trial" in rows:
+        rows["trial"] = np.arange(len(rows), dtype=rows["trial"].dtype)
+    return rows

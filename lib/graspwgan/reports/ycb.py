@@ -55,6 +55,7 @@ from graspwgan.reports.tables import (
     paired_difference,
     rate_cells,
     reason_counts,
+    rows_in_order,
 )
 from graspwgan.reports.ycb_baselines import (
     YcbBaselines,
@@ -129,19 +130,16 @@ def gan_scene_grasps(objects: list[MeshObject], gan: YcbGan, ranker: RankerNet,
 
 def in_scene_order(parts: list[pd.DataFrame], object_ids: list[str], cfg: EvaluateYcbConfig
                    ) -> pd.DataFrame:
-    """The rows of `parts` as one table: scene by scene, methods in METHODS order, by rank; a
-    `trial` column renumbered as one call simulating the whole table numbers its trials
-    (graspwgan.reports.baselines)."""
-    rows = pd.concat([p for p in parts if len(p)], ignore_index=True)
+    """The rows of `parts` as one table: scene by scene, methods in METHODS order, by rank,
+    trials renumbered (`tables.rows_in_order`)."""
     position = {(o, k): i for i, (o, k, _) in enumerate(scene_yaws(object_ids, cfg))}
-    scene = np.array([position[key] for key in zip(rows["object_id"], rows["scene"],
-                                                    strict=True)], dtype=np.int64)
-    method = rows["method"].map(METHODS.index).to_numpy()
-    order = np.lexsort((rows["rank"].to_numpy(), method, scene))
-    rows = rows.iloc[order].reset_index(drop=True)
-    if "trial" in rows:
-        rows["trial"] = np.arange(len(rows), dtype=rows["trial"].dtype)
-    return rows
+
+    def key_of(rows: pd.DataFrame) -> tuple[np.ndarray, ...]:
+        scene = np.array([position[key] for key in zip(rows["object_id"], rows["scene"],
+                                                        strict=True)], dtype=np.int64)
+        return scene, rows["method"].map(METHODS.index).to_numpy(), rows["rank"].to_numpy()
+
+    return rows_in_order(parts, key_of)
 
 
 def scene_outcomes(trials: pd.DataFrame, object_ids: list[str], cfg: EvaluateYcbConfig
