@@ -96,9 +96,11 @@ def main() -> None:
         params.evaluate_ycb, seed=args.scene_seed, yaws_per_object=args.yaws))
     objects = load_split("ycb", "test")
     draws = args.latents or [params.sampling.latents]
-    generators = {f"{name} {draw}" if len(draws) > 1 else name: load_generator(  # as evaluate_ycb
+    named = {draw: {f"{name} {draw}" if len(draws) > 1 else name: d for name, d in dirs.items()}
+             for draw in draws}
+    generators = {label: load_generator(  # as evaluate_ycb
         d, sampling=dataclasses.replace(params.sampling, latents=draw))[0]
-        for draw in draws for name, d in dirs.items()}
+        for draw in draws for label, d in named[draw].items()}
     proposed = proposals(params, objects, generators, load_ranker("models/ranker.pt"))
     trials = simulate_table(proposed, objects, params.simulation, params.hand, progress=True)
     rates = {}
@@ -109,10 +111,9 @@ def main() -> None:
         print(f"{method:>14}: best of {params.evaluate_ycb.grasps} {100 * ok.mean():.1f}% "
               f"({int(ok.sum())}/{len(ok)}; {100 * lo:.1f}-{100 * hi:.1f})")
     for draw in draws:
-        mine = [m for m in generators if len(draws) == 1 or m.endswith(f" {draw}")]
-        gan_mean = np.mean([rates[m] for m in mine])
+        gan_mean = np.mean([rates[m] for m in named[draw]])
         lead = gan_mean - rates["discriminative"]
-        print(f"GAN ({draw} latents) mean over {len(mine)} seeds {100 * gan_mean:.1f}%, "
+        print(f"GAN ({draw} latents) mean over {len(named[draw])} seeds {100 * gan_mean:.1f}%, "
               f"discriminative {100 * rates['discriminative']:.1f}%: lead {100 * lead:+.1f} "
               "points (goal +3)")
 

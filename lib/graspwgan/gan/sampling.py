@@ -154,11 +154,8 @@ def stratified(u: torch.Tensor, rng: torch.Generator) -> torch.Tensor:
     the grasp type (`networks.quantile_types`), a type of probability p gets less than two
     away from n p of the samples instead of a binomial count: one of p >= 2 / n is always
     drawn, and the pose latents of a type spread over its band."""
-    n = u.shape[1]
-    if n == 1:
-        return u
     strata = torch.argsort(torch.rand(u.shape, generator=rng), dim=1, stable=True)
-    return (strata + u) / n
+    return (strata + u) / u.shape[1]
 
 
 def load_depth_file(path: str | Path, depth_range: DepthRange) -> np.ndarray:
