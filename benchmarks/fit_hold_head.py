@@ -1,0 +1,52 @@
+"""A hold head fitted to another target, to screen with bench_type_table's `--hold`.
+
+train_success fits the hold head to whether each of its simulated samples held
+(`graspwgan.gan.holding`). This fits the same head, on the same samples
+(`data/evaluation/success_trials.parquet`, their depth images re-rendered), to one of the
+ranker's targets instead (`graspwgan.gan.success.success_targets`: `firm`, the stage's own,
+which reproduces `models/success/hold.pt`; `pushes`; `both`, the mean of the two), and saves
+it for scoring on a kept type table (docs/gan.md, "Stratified latents"):
+
+    python benchmarks/fit_hold_head.py --target both --out hold_both.pt
+    python benchmarks/bench_type_table.py --objects validation --seeds 0 1 \\
+        --rules hold:1 hold:2 --load table.npz --hold hold_both.pt
+"""
+
+from __future__ import annotations
+
+from enum import StrEnum
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import typer
+from bench_ranker_seeds import training_samples
+
+from graspwgan.core.params import Params
+from graspwgan.gan.holding import fit_hold_head, save_hold_head
+from graspwgan.gan.sampling import load_generator
+from graspwgan.gan.success import success_targets
+
+
+class Target(StrEnum):
+    firm = "firm"
+    pushes = "pushes"
+    both = "both"
+
+
+def main(out: Annotated[Path, typer.Option(help="where to save the head")],
+         target: Annotated[Target, typer.Option(help="the ranker's target to fit")] = Target.both,
+         params: Path = Path("params.yaml"), model: Path = Path("models/primitives")) -> None:
+    p = Params.load(params)
+    generator, _ = load_generator(model, sampling=p.sampling)
+    data = training_samples(p)
+    trials = data.trials
+    labels = success_targets(trials, target.value)
+    head = fit_hold_head(generator, data.images, trials["scene"].to_numpy(),
+                         np.stack(trials["grasp"].to_numpy()), labels)
+    save_hold_head(head, out, {"target": target.value, "samples": len(trials)})
+    print(f"hold head fitted to '{target.value}' on {len(trials)} samples -> {out}")
+
+
+if __name__ == "__main__":
+    typer.run(main)
