@@ -161,3 +161,29 @@ def test_a_background_stage_runs_at_a_lower_priority(tmp_path: Path) -> None:
     assert done.returncode == 0, done.stdout + done.stderr
     fg, bg = (int((cwd / f"{n}.out").read_text()) for n in ("fg", "bg"))
     assert bg == min(fg + BACKGROUND_NICE, 19)
+
+
+def test_a_stage_reports_the_cpu_time_of_its_whole_process_tree(tmp_path: Path) -> None:
+    """The CPU time of a stage counts the workers it starts (as a trial stage's pool), so the
+    summary's total is the run's work: here a child process spins for 2 s of CPU while the
+    stage waits for it, and a stage beside it sleeps as long, which a wall clock alone cannot
+    tell apart."""
+    (tmp_path / "spin.py").write_text(
+        "import subprocess, sys, time\n"
+        "if sys.argv[1:] == ['child']:\n"
+        "    t = time.process_time()\n"
+        "    while time.process_time() - t < 2.0:\n"
+        "        pass\n"
+        "else:\n"
+        "    subprocess.run([sys.executable, __file__, 'child'], check=True)\n"
+        "    open('spin.out', 'w').write('x')\n")
+    cwd = project(tmp_path, {"spin": {"cmd": "python spin.py", "deps": ["spin.py"],
+                                      "outs": ["spin.out"]},
+                             "idle": {"cmd": stamp("idle", 2), "outs": ["idle.out"]}})
+    done = graspwgan_repro(cwd, "--jobs", "2")
+    assert done.returncode == 0, done.stderr
+    rows = {r["stage"]: r for r in json.loads((cwd / ".dvc/tmp/repro/timings.json").read_text())}
+    assert rows["spin"]["cpu_s"] >= 2.0  # the child's 2 s, and dvc's own
+    assert rows["idle"]["cpu_s"] < rows["spin"]["cpu_s"] - 1.5  # sleeping is not work
+    assert rows["spin"]["end_s"] - rows["spin"]["start_s"] >= 2.0
+    assert "; CPU " in done.stderr and " of work on " in done.stderr

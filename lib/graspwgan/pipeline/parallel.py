@@ -14,6 +14,11 @@ A stage marked `meta: {background: true}` in dvc.yaml runs at a lower CPU priori
 takes the cores they leave idle instead of slowing them. The baselines' trials are such stages:
 run beside the one-thread training with two trial workers, they took a third of its core.
 
+Each stage's line gives its wall time and its CPU time (user + system of the stage's whole
+process tree: `dvc`, the stage, its trial workers), and the summary the total CPU time and what
+that total needs at least on this machine's cores, so a run shows how far its wall time is from
+the work it did (`LOG_DIR/timings.json` keeps each stage's start, end and CPU seconds).
+
 Each stage writes its output to a log (`LOG_DIR/<stage>.log`). A failed stage stops new
 starts; the stages already running finish, as `make -j` does, and the command fails naming the
 stage and its log. Every `dvc` started here gets SIGTERM if this process dies.
@@ -22,6 +27,7 @@ stage and its log. Every `dvc` started here gets SIGTERM if this process dies.
 from __future__ import annotations
 
 import ctypes
+import json
 import os
 import signal
 import subprocess
@@ -60,6 +66,8 @@ class StageRun:
     seconds: float
     ran: bool
     log: Path
+    cpu_seconds: float = 0.0  # user + system time of the stage's process tree
+    started: float = 0.0      # seconds after the run began
 
 
 @dataclass
@@ -111,12 +119,30 @@ def start(stage: str, cwd: Path, force: bool, env: dict[str, str], background: b
     return Running(stage, process, time.monotonic(), log)
 
 
-def finished(run: Running, code: int) -> StageRun:
+def reaped(run: Running) -> tuple[int, float] | None:
+    """(exit code, CPU seconds) of a stage's `dvc repro` that has ended, else None.
+
+    `os.wait4` gives the rusage of that one child, which includes every descendant it waited
+    for (the stage and its trial workers); `Popen.poll` would reap it without. Where there is
+    no `wait4` the CPU time reads 0."""
+    if not hasattr(os, "wait4"):
+        code = run.process.poll()
+        return None if code is None else (code, 0.0)
+    pid, status, usage = os.wait4(run.process.pid, os.WNOHANG)
+    if pid == 0:
+        return None
+    run.process.returncode = os.waitstatus_to_exitcode(status)
+    return run.process.returncode, usage.ru_utime + usage.ru_stime
+
+
+def finished(run: Running, code: int, cpu_seconds: float = 0.0, t0: float = 0.0
+             ) -> StageRun:
     """The `StageRun` of a `dvc repro` that exited with `code`; DVC's log says whether the
-    stage's command ran."""
+    stage's command ran. `t0`: when the whole run began (monotonic)."""
     text = run.log.read_text(errors="replace")
     return StageRun(run.stage, code, time.monotonic() - run.started,
-                    f"Running stage '{run.stage}'" in text, run.log)
+                    f"Running stage '{run.stage}'" in text, run.log, cpu_seconds,
+                    run.started - t0)
 
 
 def last_line(log: Path) -> str:
@@ -154,7 +180,8 @@ def report(result: StageRun) -> None:
         console.print(f"[red]✗[/red] {result.stage} failed after {minutes(result.seconds)} "
                       f"(exit {result.returncode}): {last_line(result.log)}")
     elif result.ran:
-        console.print(f"[green]✓[/green] {result.stage} ran in {minutes(result.seconds)}")
+        console.print(f"[green]✓[/green] {result.stage} ran in {minutes(result.seconds)} "
+                      f"(CPU {minutes(result.cpu_seconds)})")
     else:
         console.print(f"[green]✓[/green] {result.stage} up to date")
 
@@ -162,7 +189,7 @@ def report(result: StageRun) -> None:
 def run_dag(dag: Dag, jobs: int, cwd: Path, force: bool = False) -> list[StageRun]:
     """Run every stage of `dag`, each once its upstream stages have finished, `jobs` at a
     time; stop starting stages after a failure. Returns the stages' runs in finishing order."""
-    env, running, results = stage_env(), [], []
+    env, running, results, t0 = stage_env(), [], [], time.monotonic()
     background = background_stages(cwd)
     started: set[str] = set()
     done: set[str] = set()
@@ -178,9 +205,9 @@ def run_dag(dag: Dag, jobs: int, cwd: Path, force: bool = False) -> list[StageRu
                 if not running:
                     break
                 time.sleep(POLL_S)
-                for run in [r for r in running if r.process.poll() is not None]:
+                for run, (code, cpu) in [(r, e) for r in running if (e := reaped(r))]:
                     running.remove(run)
-                    result = finished(run, run.process.returncode)
+                    result = finished(run, code, cpu, t0)
                     results.append(result)
                     report(result)
                     failed = failed or result.returncode != 0
@@ -216,6 +243,7 @@ def repro(targets: Sequence[str], jobs: int, cwd: Path = Path("."),
         (cwd / LOG_DIR / f"{stage}.log").unlink(missing_ok=True)
     t0 = time.monotonic()
     results = run_dag(dag, jobs, cwd, force)
+    write_timings(cwd / LOG_DIR / "timings.json", results)
     failures = [r for r in results if r.returncode != 0]
     if failures:
         first = failures[0]
@@ -224,6 +252,25 @@ def repro(targets: Sequence[str], jobs: int, cwd: Path = Path("."),
             f"stage {first.stage} failed (exit {first.returncode}); its log: {first.log}"
             + (f"; {skipped} stage(s) downstream not run" if skipped else ""))
     ran = sum(r.ran for r in results)
+    cpu, cores = sum(r.cpu_seconds for r in results), usable_cores()
     summary(f"repro: {len(results)} stages, {ran} ran, {len(results) - ran} up to date, "
-            f"{jobs} at a time, {minutes(time.monotonic() - t0)}")
+            f"{jobs} at a time, {minutes(time.monotonic() - t0)}; CPU {minutes(cpu)}, at "
+            f"least {minutes(cpu / cores)} of work on {cores} cores")
     return results
+
+
+def usable_cores() -> int:
+    """The cores this process may run on (its affinity where the OS has one)."""
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
+
+
+def write_timings(path: Path, results: list[StageRun]) -> None:
+    """Each stage's start and end (seconds after the run began), wall and CPU seconds, in
+    finishing order: the run's timeline, for a benchmark to read."""
+    rows = [{"stage": r.stage, "ran": r.ran, "start_s": round(r.started, 1),
+             "end_s": round(r.started + r.seconds, 1), "wall_s": round(r.seconds, 1),
+             "cpu_s": round(r.cpu_seconds, 1)} for r in results]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(rows, indent=1) + "\n")
