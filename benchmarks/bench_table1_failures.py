@@ -1,5 +1,6 @@
-"""Where Table 1's grasps fail: success by object width for every method, and the GAN's top-1
-by grasp type and shape against the widths its labels hold that type at.
+"""Where Table 1's grasps fail: success by object width for every method, the GAN's top-1 by
+grasp type and shape against the widths its labels hold that type at, and its points against
+the Baseline by shape and the type it drew (paired, both protocols).
 
 The 32x32 depth image sees the object at about 1 cm a pixel, so a generator can place a type
 on objects a little wider than any of its labels; this says how often that happens and how
@@ -84,6 +85,24 @@ def outside_labels(trials: pd.DataFrame, labels: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def paired_by_type(trials: pd.DataFrame) -> pd.DataFrame:
+    """The GAN's random sample against the Baseline on the same objects, split by shape and
+    the type the GAN drew: the objects where one of the two succeeds and the other fails
+    (`objects`) and the GAN's net count there (`net`: + where the GAN alone succeeds), under
+    both protocols. The nets sum to Table 1's paired difference times the objects: where the
+    random sample loses its points."""
+    base = trials[trials["method"] == "baseline"].set_index("object_id")
+    gan = trials[trials["method"] == "gan"].set_index("object_id").loc[base.index]
+    rows = {}
+    for column, name in (("success", "lift and hold"), ("disturb_success", "with the pushes")):
+        diff = gan[column].astype(int) - base[column].astype(int)
+        part = pd.DataFrame({"shape": gan["shape"], "gan type": gan["grasp_type"], "d": diff})
+        part = part[part["d"] != 0].groupby(["shape", "gan type"])["d"]
+        rows[f"{name}: net"] = part.sum()
+        rows[f"{name}: objects"] = part.size()
+    return pd.DataFrame(rows).fillna(0).astype(int)
+
+
 def main(trials: Path = Path("data/evaluation/primitives_trials.parquet"),
          objects: Path = Path("data/primitives/objects.parquet"),
          labels: Path = Path("data/labels/primitives.parquet")) -> None:
@@ -107,6 +126,12 @@ def main(trials: Path = Path("data/evaluation/primitives_trials.parquet"),
     out, won = table["outside"].sum(), table["outside succeed"].sum()
     print(f"outside the labels' widths: {out} of {table['trials'].sum()} top-1 grasps, "
           f"{won} of them succeed ({100 * won / max(out, 1):.1f} %)")
+    print("\nthe GAN's random sample against the Baseline, paired, by shape and the GAN's type "
+          "(objects where exactly one succeeds; net: + where only the GAN does):")
+    paired = paired_by_type(records)
+    print(paired.to_string())
+    print("net, all objects: " + ", ".join(f"{c.split(':')[0]} {paired[c].sum():+d}"
+                                           for c in paired.columns if c.endswith("net")))
 
 
 if __name__ == "__main__":
