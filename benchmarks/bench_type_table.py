@@ -18,6 +18,8 @@ per-object differences' 95% interval, no further trials needed. The rules:
 - `hold:h[/WAY]`: the draw WAY (default: the params' without its hold head) times the hold
   head's P(holds | depth) ** h, renormalised (`sampling.hold_weight`; the head of `--hold`,
   train_success's); `params` includes the params' own hold weight;
+- `minp:f`: the params' draw with every type whose type-head probability is below f times
+  the image's largest dropped (min-p sampling), renormalised;
 - `best`: the type of the highest s(type, object) under the pushes, ties to protocol 1: what
   no draw could beat, and optimistic, being chosen on the trials it is scored on;
 - `best-held-out`: the same type chosen on half the latent draws and scored on the other half
@@ -26,8 +28,11 @@ per-object differences' 95% interval, no further trials needed. The rules:
 Each line also gives the distinct types among 32 draws per object and the type entropy (the
 diversity the rule keeps). The objects are the validation primitives (default) or the test
 split, as in bench_type_prior. Needs a generator with a type head, and one with a survival head
-for the ways with s > 0 and `gate`. `--save` keeps the table, and `--load` scores more rules
-on a kept one without simulating again (the same params, model and objects):
+for the ways with s > 0 and `gate`; `--survival HEAD` puts another head's P(· | depth) in the
+survival head's place (one saved by fit_hold_head.py, e.g. its `--target survival`: fitted on
+the generator's own held samples instead of the labels). `--save` keeps the table, and
+`--load` scores more rules on a kept one without simulating again (the same params, model and
+objects):
 
     python benchmarks/bench_type_table.py [--objects validation|test] [--seeds 0 1 2 3] \\
         [--rules params 0.5:0.1,0.3,0.2,0.5:1 gate:0.5 best] [--model models/primitives] \\
@@ -153,6 +158,10 @@ def rule_probs(rule: str, p: Params, head: np.ndarray, survival: np.ndarray | No
         power, _, way = rule.removeprefix("hold:").partition("/")
         probs = way_probs(head, survival, parse_way(way) if way else params_way(p))
         return held_weighted(probs, hold, float(power))
+    if rule.startswith("minp:"):
+        probs = rule_probs("params", p, head, survival, table, hold)
+        keep = head >= float(rule.removeprefix("minp:")) * head.max(axis=1, keepdims=True)
+        return probs * keep / (probs * keep).sum(axis=1, keepdims=True)
     if rule.startswith("gate:"):
         if survival is None:
             raise SystemExit(f"{rule}: needs a generator with a survival head")
@@ -217,7 +226,8 @@ def by_shape(objects: list, table: np.ndarray, q: np.ndarray) -> list[str]:
 
 def run(params: Path, model: Path, which: str, seeds: list[int], rules: list[str],
         save: Path | None, load: Path | None, shapes: bool = False,
-        hold_path: Path = Path("models/success/hold.pt")) -> None:
+        hold_path: Path = Path("models/success/hold.pt"), survival_path: Path | None = None
+        ) -> None:
     """Simulate (or load) the table, then print one line per rule (module docstring)."""
     start = time.perf_counter()
     p, generator, objects, yaws, images = typed_scenes(params, model, which)
@@ -231,6 +241,10 @@ def run(params: Path, model: Path, which: str, seeds: list[int], rules: list[str
         table = type_table(generator, objects, yaws, images, seeds, p)
     head, survival = head_outputs(generator, images)
     hold = hold_outputs(generator, images, hold_path)
+    if survival_path is not None:
+        if not survival_path.is_file():
+            raise SystemExit(f"--survival {survival_path}: no such file")
+        survival = hold_outputs(generator, images, survival_path)
     if save is not None:
         np.savez(save, table=table, base=base, head=head,
                  survival=np.full_like(head, np.nan) if survival is None else survival)
@@ -264,9 +278,11 @@ def main() -> None:
     parser.add_argument("--hold", type=Path, default=Path("models/success/hold.pt"),
                         help="the hold head (stage train_success) for `hold:` rules and a "
                              "params draw with sampling.hold_weight")
+    parser.add_argument("--survival", type=Path,
+                        help="a head (fit_hold_head.py) to use in the survival head's place")
     args = parser.parse_args()
     run(args.params, args.model, args.objects, args.seeds, args.rules, args.save, args.load,
-        args.by_shape, args.hold)
+        args.by_shape, args.hold, args.survival)
 
 
 if __name__ == "__main__":

@@ -4,8 +4,10 @@ train_success fits the hold head to whether each of its simulated samples held
 (`graspwgan.gan.holding`). This fits the same head, on the same samples
 (`data/evaluation/success_trials.parquet`, their depth images re-rendered), to one of the
 ranker's targets instead (`graspwgan.gan.success.success_targets`: `firm`, the stage's own,
-which reproduces `models/success/hold.pt`; `pushes`; `both`, the mean of the two), and saves
-it for scoring on a kept type table (docs/gan.md, "Stratified latents"):
+which reproduces `models/success/hold.pt`; `pushes`; `both`, the mean of the two), or with
+`survival` to whether each sample that held also survived the pushes, on the held samples
+only (a survival head of the generator's own grasps, for bench_type_table's `--survival`),
+and saves it for scoring on a kept type table (docs/gan.md, "Stratified latents"):
 
     python benchmarks/fit_hold_head.py --target both --out hold_both.pt
     python benchmarks/bench_type_table.py --objects validation --seeds 0 1 \\
@@ -32,6 +34,7 @@ class Target(StrEnum):
     firm = "firm"
     pushes = "pushes"
     both = "both"
+    survival = "survival"
 
 
 def main(out: Annotated[Path, typer.Option(help="where to save the head")],
@@ -41,7 +44,9 @@ def main(out: Annotated[Path, typer.Option(help="where to save the head")],
     generator, _ = load_generator(model, sampling=p.sampling)
     data = training_samples(p)
     trials = data.trials
-    labels = success_targets(trials, target.value)
+    if target is Target.survival:
+        trials = trials[trials["success"].to_numpy(bool)]
+    labels = success_targets(trials, "pushes" if target is Target.survival else target.value)
     head = fit_hold_head(generator, data.images, trials["scene"].to_numpy(),
                          np.stack(trials["grasp"].to_numpy()), labels)
     save_hold_head(head, out, {"target": target.value, "samples": len(trials)})
