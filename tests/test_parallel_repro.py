@@ -186,4 +186,4 @@ def test_a_stage_reports_the_cpu_time_of_its_whole_process_tree(tmp_path: Path) 
     assert rows["spin"]["cpu_s"] >= 2.0  # the child's 2 s, and dvc's own
     assert rows["idle"]["cpu_s"] < rows["spin"]["cpu_s"] - 1.5  # sleeping is not work
     assert rows["spin"]["end_s"] - rows["spin"]["start_s"] >= 2.0
-    assert "; CPU " in done.stderr and " of work on " in done.stderr
+    assert "; CPU " in done.stderr and " on " in done.stderr.split("; CPU ")[1]

@@ -254,8 +254,8 @@ def repro(targets: Sequence[str], jobs: int, cwd: Path = Path("."),
     ran = sum(r.ran for r in results)
     cpu, cores = sum(r.cpu_seconds for r in results), usable_cores()
     summary(f"repro: {len(results)} stages, {ran} ran, {len(results) - ran} up to date, "
-            f"{jobs} at a time, {minutes(time.monotonic() - t0)}; CPU {minutes(cpu)}, at "
-            f"least {minutes(cpu / cores)} of work on {cores} cores")
+            f"{jobs} at a time, {minutes(time.monotonic() - t0)}; CPU {minutes(cpu)}: at "
+            f"least {minutes(cpu / cores)} on {cores} cores")
     return results
 
 
