@@ -295,6 +295,14 @@ train_success:         # stage train_success (graspwgan.gan.success): P(lift | d
     threshold: 0.5
     position_center: [0.0, 0.0, 0.1]  # m
     position_scale: 0.15               # m
+  hold_head:           # P(the generator's grasp of a type holds | depth) on its frozen features,
+                       # weighing the type draw (sampling.hold_weight; graspwgan.gan.holding)
+    hidden: 64         # one hidden layer (ReLU) on the standardised features; 0: the linear head
+                       # of before (lowest held-out NLL of 0, 32, 64, 128: docs/gan.md)
+    epochs: 400        # full-batch Adam steps
+    lr: 3.0e-3
+    weight_decay: 1.0e-3
+    seed: 0
 
 label_primitives:      # stage label_primitives: the planner's sim-verified grasps
   top_k: 8           # at most this many per object (paper: 2; params-paper-recipe.yaml)

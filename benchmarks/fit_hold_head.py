@@ -7,7 +7,8 @@ ranker's targets instead (`graspwgan.gan.success.success_targets`: `firm`, the s
 which reproduces `models/success/hold.pt`; `pushes`; `both`, the mean of the two), or with
 `survival` to whether each sample that held also survived the pushes, on the held samples
 only (a survival head of the generator's own grasps, for bench_type_table's `--survival`),
-and saves it for scoring on a kept type table (docs/gan.md, "Stratified latents"):
+and saves it for scoring on a kept type table (the head's form and fit: the params'
+`train_success.hold_head`) (docs/gan.md, "Stratified latents"):
 
     python benchmarks/fit_hold_head.py --target both --out hold_both.pt
     python benchmarks/bench_type_table.py --objects validation --seeds 0 1 \\
@@ -48,7 +49,7 @@ def main(out: Annotated[Path, typer.Option(help="where to save the head")],
         trials = trials[trials["success"].to_numpy(bool)]
     labels = success_targets(trials, "pushes" if target is Target.survival else target.value)
     head = fit_hold_head(generator, data.images, trials["scene"].to_numpy(),
-                         np.stack(trials["grasp"].to_numpy()), labels)
+                         np.stack(trials["grasp"].to_numpy()), labels, p.train_success.hold_head)
     save_hold_head(head, out, {"target": target.value, "samples": len(trials)})
     print(f"hold head fitted to '{target.value}' on {len(trials)} samples -> {out}")
 

@@ -39,7 +39,7 @@ def main(params: Path = Path("params.yaml"), model: Path = Path("models/primitiv
 
         net, metrics = fit_success_ranker(data, cfg, on_epoch)
     hold, metrics["hold_head"] = hold_head_from_samples(generator, data, cfg.validation_share,
-                                                        cfg.seed)
+                                                        cfg.seed, cfg.hold_head)
     trials = data.trials.assign(grasp=data.trials["grasp"].map(lambda g: np.asarray(g).tolist()))
     write_parquet(trials, "data/evaluation/success_trials.parquet")
     save_ranker(net, out, {"metrics": metrics})

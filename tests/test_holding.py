@@ -15,13 +15,20 @@ from test_survival import HEAD_MODEL, HEAD_TRAIN
 from test_wgan import DEPTH, dataset, toy_images, write_toy_shards
 
 from graspwgan.core.errors import InputFileError
-from graspwgan.core.params import Params, SamplingConfig
-from graspwgan.gan.holding import attach_hold_head, hold_head_from_samples, save_hold_head
+from graspwgan.core.params import HoldHeadConfig, Params, SamplingConfig
+from graspwgan.gan.holding import (
+    LINEAR,
+    HoldMLP,
+    attach_hold_head,
+    hold_head_from_samples,
+    save_hold_head,
+)
 from graspwgan.gan.sampling import load_generator, sample_grasps
 from graspwgan.gan.success import SampleTrials
 from graspwgan.gan.trainer import train
 
 PLAIN = dataclasses.replace(HEAD_TRAIN, survival_head=False)
+MLP = HoldHeadConfig(hidden=16, epochs=300, lr=3e-3, weight_decay=1e-3, seed=0)
 
 
 @pytest.fixture(scope="module")
@@ -51,12 +58,15 @@ def toy_samples(per_image: int = 60) -> SampleTrials:
     return SampleTrials(pd.DataFrame(rows), images)
 
 
+@pytest.mark.parametrize("cfg", [LINEAR, MLP], ids=["linear", "hidden layer"])
 def test_the_head_learns_which_type_holds_on_which_image_and_the_draw_follows_it(
-        model_dir: Path, tmp_path: Path) -> None:
+        model_dir: Path, tmp_path: Path, cfg: HoldHeadConfig) -> None:
     generator = load_generator(model_dir)[0]
     head, metrics = hold_head_from_samples(generator, toy_samples(), validation_share=0.25,
-                                           seed=0)
+                                           seed=0, cfg=cfg)
+    assert isinstance(head, HoldMLP) == (cfg.hidden > 0)
     assert metrics["held_out_samples"] == 60 and metrics["held_out_auc"] > 0.99
+    assert metrics["held_out_log_loss"] < 0.2
     assert metrics["held_out_auc_within_image"] > 0.99
     save_hold_head(head, tmp_path / "hold.pt", metrics)
     images = toy_images()
@@ -100,3 +110,25 @@ def test_a_missing_or_foreign_file_is_refused_with_what_to_do(model_dir: Path,
 def test_params_bound_the_weight_and_default_to_none() -> None:
     assert SamplingConfig().hold_weight == 0.0
     assert Params.load(Path("params.yaml")).sampling.hold_weight == 1.0
+
+
+def test_the_hidden_layer_fit_is_seeded_and_leaves_the_global_rng_alone(model_dir: Path,
+                                                                      tmp_path: Path) -> None:
+    generator = load_generator(model_dir)[0]
+    torch.manual_seed(123)
+    before = torch.get_rng_state()
+    first, _ = hold_head_from_samples(generator, toy_samples(), 0.25, 0, MLP)
+    assert torch.equal(torch.get_rng_state(), before)
+    again, _ = hold_head_from_samples(generator, toy_samples(), 0.25, 0, MLP)
+    other, _ = hold_head_from_samples(generator, toy_samples(), 0.25, 0,
+                                      dataclasses.replace(MLP, seed=1))
+    weights = [h.state_dict() for h in (first, again, other)]
+    assert all(torch.equal(weights[0][k], weights[1][k]) for k in weights[0])
+    assert not all(torch.equal(weights[0][k], weights[2][k]) for k in weights[0])
+    save_hold_head(first, tmp_path / "mlp.pt", {})  # the saved form reloads the same head
+    loaded = attach_hold_head(load_generator(model_dir)[0], tmp_path / "mlp.pt", 1.0).hold_head
+    assert all(torch.equal(v, loaded.state_dict()[k]) for k, v in weights[0].items())
+
+
+def test_the_default_head_has_a_hidden_layer() -> None:
+    assert Params.load(Path("params.yaml")).train_success.hold_head.hidden == 64

@@ -359,6 +359,18 @@ class RankerConfig:
 
 
 @dataclass(frozen=True)
+class HoldHeadConfig:
+    """params.yaml `train_success.hold_head`: the hold head's form and fit
+    (graspwgan.gan.holding). `hidden` 0: the linear head fitted as the survival head is."""
+
+    hidden: int = field(metadata=bounded(ge=0))  # one hidden layer of this width; 0: linear
+    epochs: int = field(metadata=bounded(ge=1))  # full-batch Adam steps (hidden > 0)
+    lr: float = field(metadata=bounded(gt=0))
+    weight_decay: float = field(metadata=bounded(ge=0))
+    seed: int = field(metadata=bounded(ge=0))  # its initial weights
+
+
+@dataclass(frozen=True)
 class SuccessConfig:
     """params.yaml `train_success`: what the success ranker of the primitives GAN's samples
     learns from (graspwgan.gan.success), and its network (train_ranker's kind)."""
@@ -371,6 +383,7 @@ class SuccessConfig:
     ranker: RankerConfig
     target: Literal["firm", "pushes", "both"]  # what it learns: protocol 1's outcome,
     #   protocol 2's, or their mean (graspwgan.gan.success.success_targets)
+    hold_head: HoldHeadConfig  # the type draw's hold head, fitted after the ranker
 
 
 @dataclass(frozen=True)

@@ -228,7 +228,7 @@ class Generator(nn.Module):
         self.out = nn.Linear(sizes[-1], GRASP_DIM - n_types if typed else GRASP_DIM)
         self.type_head = nn.Linear(cfg.depth_features, n_types) if typed else None
         self.survival_head: nn.Linear | None = None  # graspwgan.gan.survival fits it
-        self.hold_head: nn.Linear | None = None  # graspwgan.gan.holding fits it (train_success)
+        self.hold_head: nn.Module | None = None  # graspwgan.gan.holding fits it (train_success)
         self.type_temperature = 1.0  # sampling's sharpening of p(type | depth): not trained
         self.type_weights = (1.0,) * n_types  # sampling's prior over the types: not trained
         self.survival_weight = 0.0  # sampling's power of the survival head: not trained
