@@ -298,7 +298,7 @@ train_success:         # stage train_success (graspwgan.gan.success): P(lift | d
   hold_head:           # P(the generator's grasp of a type holds | depth) on its frozen features,
                        # weighing the type draw (sampling.hold_weight; graspwgan.gan.holding)
     hidden: 64         # one hidden layer (ReLU) on the standardised features; 0: the linear head
-                       # of before (lowest held-out NLL of 0, 32, 64, 128: docs/gan.md)
+                       # of before (held-out log loss 0.115 against its 0.233: docs/gan.md)
     epochs: 400        # full-batch Adam steps
     lr: 3.0e-3
     weight_decay: 1.0e-3
