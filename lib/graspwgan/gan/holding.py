@@ -37,7 +37,7 @@ from graspwgan.core.grasp import GRASP_TYPES, TYPE
 from graspwgan.core.params import HoldHeadConfig
 from graspwgan.gan.networks import Generator
 from graspwgan.gan.success import SampleTrials, held_out_objects
-from graspwgan.gan.survival import encoded, fit_head
+from graspwgan.gan.survival import encoded, fit_head, fit_type_logits
 
 HOLD_FORMAT = "graspwgan.hold_head/1"  # the linear head; /2: `HoldMLP`
 MLP_FORMAT = "graspwgan.hold_head/2"
@@ -69,14 +69,7 @@ def fit_mlp(features: torch.Tensor, types: torch.Tensor, held: torch.Tensor,
     head.mean.copy_(features.mean(dim=0))
     head.scale.copy_(features.std(dim=0) + 1e-6)
     opt = torch.optim.Adam(head.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
-    rows = types[:, None]
-    for _ in range(cfg.epochs):
-        logit = head(features).gather(1, rows)[:, 0]
-        loss = nn.functional.binary_cross_entropy_with_logits(logit, held)
-        opt.zero_grad()
-        loss.backward()
-        opt.step()
-    return head.requires_grad_(False)
+    return fit_type_logits(head, opt, features, types, held, cfg.epochs)
 
 
 @torch.no_grad()

@@ -17,6 +17,8 @@ weights and runs full-batch, so it has no randomness of its own.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import torch
 from torch import nn
@@ -79,11 +81,21 @@ def fit_head(features: torch.Tensor, types: torch.Tensor, survived: torch.Tensor
     nn.init.zeros_(head.weight)
     nn.init.zeros_(head.bias)
     opt = torch.optim.Adam(head.parameters(), lr=FIT_LR)
+    return fit_type_logits(head, opt, features, types, survived, FIT_STEPS,
+                           lambda: FIT_L2 * head.weight.square().sum())
+
+
+def fit_type_logits(head: nn.Module, opt: torch.optim.Optimizer, features: torch.Tensor,
+                    types: torch.Tensor, outcome: torch.Tensor, steps: int,
+                    penalty: Callable[[], torch.Tensor] | None = None) -> nn.Module:
+    """`steps` full-batch steps of `opt` teaching each row's own type's logit of `head`
+    (N, F) -> (N, 4) its outcome (logistic loss, plus `penalty`); `head`, frozen."""
     rows = types[:, None]
-    for _ in range(FIT_STEPS):
+    for _ in range(steps):
         logit = head(features).gather(1, rows)[:, 0]
-        loss = nn.functional.binary_cross_entropy_with_logits(logit, survived)
-        loss = loss + FIT_L2 * head.weight.square().sum()
+        loss = nn.functional.binary_cross_entropy_with_logits(logit, outcome)
+        if penalty is not None:
+            loss = loss + penalty()
         opt.zero_grad()
         loss.backward()
         opt.step()

@@ -135,8 +135,7 @@ def reaped(run: Running) -> tuple[int, float] | None:
     return run.process.returncode, usage.ru_utime + usage.ru_stime
 
 
-def finished(run: Running, code: int, cpu_seconds: float = 0.0, t0: float = 0.0
-             ) -> StageRun:
+def finished(run: Running, code: int, cpu_seconds: float, t0: float) -> StageRun:
     """The `StageRun` of a `dvc repro` that exited with `code`; DVC's log says whether the
     stage's command ran. `t0`: when the whole run began (monotonic)."""
     text = run.log.read_text(errors="replace")
